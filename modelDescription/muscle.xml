@@ -9,6 +9,7 @@
     <Unit name="l/mol"><BaseUnit mol="-1" m="3" factor="0.001"/></Unit>
     <Unit name="m"><BaseUnit m="1"/><DisplayUnit name="mm" factor="1000"/></Unit>
     <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+    <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
     <Unit name="mol/l"><BaseUnit mol="1" m="-3" factor="1000"/></Unit>
   </UnitDefinitions>
   <LogCategories>
@@ -106,10 +107,12 @@
     <!-- 42 -->
     <ScalarVariable name="atol" valueReference="41" description="Absolute tolerance of the internal substeps (m for l_CE, 1 for gamma)" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="1e-16" max="0.001" start="1e-12"/></ScalarVariable>
     <!-- 43 -->
-    <ScalarVariable name="numerical_events" valueReference="0" description="Numerical events so far (negative discriminant, degenerate or branch-mismatch v_CE solutions); each step that meets one returns fmi2Warning" causality="output" variability="discrete" initial="calculated"><Integer min="0" max="2147483647"/></ScalarVariable>
+    <ScalarVariable name="a_MTC" valueReference="42" description="Muscle-tendon unit acceleration dv_MTC/dt at the communication point; over a step l_MTC and v_MTC then move with it (second-order hold of l_MTC, first-order of v_MTC; 0: v_MTC held, l_MTC linear)" causality="input" variability="continuous"><Real unit="m/s2" start="0"/></ScalarVariable>
     <!-- 44 -->
-    <ScalarVariable name="init_equilibrium" valueReference="0" description="true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and u (gamma = u); false: l_CE = l_CE_start, gamma = u" causality="parameter" variability="fixed" initial="exact"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="numerical_events" valueReference="0" description="Numerical events so far (negative discriminant, degenerate or branch-mismatch v_CE solutions); each step that meets one returns fmi2Warning" causality="output" variability="discrete" initial="calculated"><Integer min="0" max="2147483647"/></ScalarVariable>
     <!-- 45 -->
+    <ScalarVariable name="init_equilibrium" valueReference="0" description="true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and u (gamma = u); false: l_CE = l_CE_start, gamma = u" causality="parameter" variability="fixed" initial="exact"><Boolean start="true"/></ScalarVariable>
+    <!-- 46 -->
     <ScalarVariable name="interpolate_u" valueReference="1" description="false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -125,7 +128,7 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
-      <Unknown index="43"/>
+      <Unknown index="44"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -139,7 +142,7 @@
       <Unknown index="12"/>
       <Unknown index="13"/>
       <Unknown index="14"/>
-      <Unknown index="43"/>
+      <Unknown index="44"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

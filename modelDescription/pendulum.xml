@@ -66,10 +66,14 @@
     <!-- 21 -->
     <ScalarVariable name="topple_angle" valueReference="20" description="|theta| beyond which S1 has toppled and the simulation ends (max 2 pi: never for a free swing)" causality="parameter" variability="fixed" initial="exact"><Real unit="rad" displayUnit="deg" min="0" max="6.283185307179586" start="0.5235987755982988"/></ScalarVariable>
     <!-- 22 -->
-    <ScalarVariable name="perturbation" valueReference="0" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="3" start="0"/></ScalarVariable>
+    <ScalarVariable name="a_MTC_flexor" valueReference="21" description="Flexor MTC acceleration -r_moment beta'' now, for the forces acting now (with interpolate_inputs: those set before the last step; otherwise the inputs as set); connect to the muscle's a_MTC for a second-order hold of l_MTC" causality="output" variability="continuous" initial="calculated"><Real unit="m/s2"/></ScalarVariable>
     <!-- 23 -->
-    <ScalarVariable name="toppled" valueReference="0" description="|theta| &gt; topple_angle (latched); the step that sets it returns fmi2Discard with fmi2Terminated" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
+    <ScalarVariable name="a_MTC_extensor" valueReference="22" description="Extensor MTC acceleration r_moment beta'' now (see a_MTC_flexor)" causality="output" variability="continuous" initial="calculated"><Real unit="m/s2"/></ScalarVariable>
     <!-- 24 -->
+    <ScalarVariable name="perturbation" valueReference="0" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="3" start="0"/></ScalarVariable>
+    <!-- 25 -->
+    <ScalarVariable name="toppled" valueReference="0" description="|theta| &gt; topple_angle (latched); the step that sets it returns fmi2Discard with fmi2Terminated" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
+    <!-- 26 -->
     <ScalarVariable name="interpolate_inputs" valueReference="1" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
@@ -83,7 +87,9 @@
       <Unknown index="10"/>
       <Unknown index="11"/>
       <Unknown index="12"/>
+      <Unknown index="22"/>
       <Unknown index="23"/>
+      <Unknown index="25"/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="4"/>
@@ -95,7 +101,9 @@
       <Unknown index="10"/>
       <Unknown index="11"/>
       <Unknown index="12"/>
+      <Unknown index="22"/>
       <Unknown index="23"/>
+      <Unknown index="25"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

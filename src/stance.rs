@@ -361,8 +361,16 @@ pub fn reference(s: &Setup, t_end: f64, h: f64, every: usize) -> Result<Trace> {
 
 /// The in-process co-simulation: controller, then the muscles, then the pendulum, each stepped
 /// over the communication step `h` with the values of the others as the co-simulation moves them
-/// (the same Gauss-Seidel order as `experiments/e5_*.json`).
+/// (the same Gauss-Seidel order as `experiments/e5_*.json`), with the pendulum's MTC accelerations
+/// passed to the muscles as the files connect `pendulum.a_MTC_*` to `*.a_MTC`.
 pub fn in_process(s: &Setup, t_end: f64, h: f64, interpolate: bool) -> Result<Trace> {
+    in_process_with(s, t_end, h, interpolate, true)
+}
+
+/// [`in_process`] with the choice of `accel`: true passes the MTC accelerations of the pendulum at
+/// the start of each step to the muscles (second-order hold of l_MTC, first-order hold of v_MTC,
+/// as the FMUs do with the connections `pendulum.a_MTC_* -> *.a_MTC`); false holds v_MTC.
+pub fn in_process_with(s: &Setup, t_end: f64, h: f64, interpolate: bool, accel: bool) -> Result<Trace> {
     let pp = s.pendulum;
     let muscles = s.actuator == Actuator::Muscles;
     let mut pend = Pendulum::new(pp).map_err(|e| anyhow!(e))?;
@@ -394,11 +402,13 @@ pub fn in_process(s: &Setup, t_end: f64, h: f64, interpolate: bool) -> Result<Tr
             // u(t + h) is known (the controller stepped first): with `interpolate` it moves
             // linearly from its value at t, as the muscle FMU does with `interpolate_u`.
             let (uf0, ue0) = if interpolate { u_prev_stim } else { (fi.u, ei.u) };
-            flex.step_with_u_start(fi, uf0, h).map_err(|e| anyhow!("flexor at t = {t}: {e}"))?;
-            ext.step_with_u_start(ei, ue0, h).map_err(|e| anyhow!("extensor at t = {t}: {e}"))?;
+            // MTC accelerations at t (the forces at t are those of the previous step's end).
+            let a_ext = if accel { pp.r_moment * pend.beta_ddot(t, &u_prev) } else { 0.0 };
+            flex.step_accel(fi, uf0, -a_ext, h).map_err(|e| anyhow!("flexor at t = {t}: {e}"))?;
+            ext.step_accel(ei, ue0, a_ext, h).map_err(|e| anyhow!("extensor at t = {t}: {e}"))?;
             u_prev_stim = (fi.u, ei.u);
-            f_flex = flex.outputs(&fi.advanced(h)).f_mtc;
-            f_ext = ext.outputs(&ei.advanced(h)).f_mtc;
+            f_flex = flex.outputs(&fi.advanced_accel(h, -a_ext)).f_mtc;
+            f_ext = ext.outputs(&ei.advanced_accel(h, a_ext)).f_mtc;
         } else {
             tau = co.tau;
         }

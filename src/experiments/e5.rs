@@ -65,6 +65,9 @@ pub fn experiment(actuator: Actuator, cal: &Calibration) -> Experiment {
             connections.push(c(&format!("ctrl.u_{m}"), &format!("{m}.u")));
             connections.push(c(&format!("pendulum.l_MTC_{m}"), &format!("{m}.l_MTC")));
             connections.push(c(&format!("pendulum.v_MTC_{m}"), &format!("{m}.v_MTC")));
+            // The MTC acceleration: second-order hold of l_MTC inside the muscle's step (without
+            // it the serial damper force lags by O(h); BENCHMARKS.md, issue 10).
+            connections.push(c(&format!("pendulum.a_MTC_{m}"), &format!("{m}.a_MTC")));
             connections.push(c(&format!("{m}.F_MTC"), &format!("pendulum.F_{m}")));
             start.insert(format!("{m}.interpolate_u"), Value::Bool(true));
         }

@@ -5,9 +5,13 @@
 //! and the activation state gamma, integrated inside fmi2DoStep with error-controlled
 //! Dormand-Prince 5(4) substeps (`rtol`, `atol`).
 //!
-//! Input model (first-order hold): l_MTC moves with the last set v_MTC from the value and time at
-//! which it was last set, l_MTC(t) = l_MTC,set + v_MTC,set (t - t_set); u and v_MTC are held. If
-//! only v_MTC is set, l_MTC continues from its current (extrapolated) value. The outputs at the
+//! Input model (polynomial hold of the kinematics): l_MTC moves with the last set v_MTC and a_MTC
+//! from the value and time at which it was last set,
+//! l_MTC(t) = l_MTC,set + v_MTC,set (t - t_set) + a_MTC (t - t_set)^2 / 2 and
+//! v_MTC(t) = v_MTC,set + a_MTC (t - t_set); u is held. With the default a_MTC = 0 this is a first-order hold of l_MTC with v_MTC held. If only v_MTC (or only
+//! a_MTC) is set, l_MTC (and v_MTC) continue from their current extrapolated values. Connecting
+//! the pendulum's `a_MTC_*` removes the O(h) lag of the serial damper force behind a held v_MTC
+//! (BENCHMARKS.md, issue 10: about 35x less coupling error at 1 ms in E5). The outputs at the
 //! end of a step are those at t + h for the inputs as last set, i.e. with l_MTC(t + h); a set of
 //! l_MTC or v_MTC at t + h recomputes them (`calculate`) for the new values, so a Gauss-Seidel
 //! master gets F_MTC consistent with the kinematics it passes.
@@ -66,6 +70,7 @@ const HATZE_NU: usize = 38;
 const L_CE_START: usize = 39;
 const RTOL: usize = 40;
 const ATOL: usize = 41;
+const A_MTC: usize = 42;
 // Integer value references.
 const NUMERICAL_EVENTS: usize = 0;
 // Boolean value references.
@@ -124,43 +129,70 @@ const VARIABLES: &[VarDef] = &[
     VarDef::real(L_CE_START as u32, "l_CE_start", Parameter, "m", 0.1, "Initial l_CE when init_equilibrium = false (ignored otherwise); must lie in (0, min(l_MTC, hatze_k l_CE_opt))").range(0.0, INF).display("mm"),
     VarDef::real(RTOL as u32, "rtol", Parameter, "1", 1e-10, "Relative tolerance of the internal Dormand-Prince 5(4) substeps").range(1e-14, 1e-3),
     VarDef::real(ATOL as u32, "atol", Parameter, "1", 1e-12, "Absolute tolerance of the internal substeps (m for l_CE, 1 for gamma)").range(1e-16, 1e-3),
+    VarDef::real(A_MTC as u32, "a_MTC", Input, "m/s2", 0.0, "Muscle-tendon unit acceleration dv_MTC/dt at the communication point; over a step l_MTC and v_MTC then move with it (second-order hold of l_MTC, first-order of v_MTC; 0: v_MTC held, l_MTC linear)"),
     VarDef::integer(NUMERICAL_EVENTS as u32, "numerical_events", Output, 0, 0, i32::MAX, "Numerical events so far (negative discriminant, degenerate or branch-mismatch v_CE solutions); each step that meets one returns fmi2Warning"),
     VarDef::boolean(INIT_EQUILIBRIUM as u32, "init_equilibrium", Parameter, true, "true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and u (gamma = u); false: l_CE = l_CE_start, gamma = u"),
     VarDef::boolean(INTERPOLATE_U as u32, "interpolate_u", Parameter, false, "false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)"),
 ];
 
-/// The first-order hold of the MTC kinematics: l_MTC(t) = `l_ref` + `v` (t - `t_ref`).
+/// The hold of the MTC kinematics from the last communication point `t_ref` at which an input
+/// changed: l_MTC(t) = `l_ref` + `v_ref` (t - t_ref) + `a` (t - t_ref)^2 / 2 and
+/// v_MTC(t) = `v_ref` + `a` (t - t_ref). With a = 0 (the default of `a_MTC`) v_MTC is held and
+/// l_MTC moves linearly.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 struct Hold {
-    /// The l_MTC and v_MTC values last seen in the input variables.
+    /// The l_MTC, v_MTC and a_MTC values last seen in the input variables.
     seen_l: f64,
     seen_v: f64,
-    /// l_MTC at `t_ref` (s).
+    seen_a: f64,
+    /// l_MTC and v_MTC at `t_ref` (s).
     l_ref: f64,
+    v_ref: f64,
     t_ref: f64,
 }
 
 impl Hold {
-    fn new(l: f64, v: f64, t: f64) -> Self {
-        Self { seen_l: l, seen_v: v, l_ref: l, t_ref: t }
+    fn new(l: f64, v: f64, a: f64, t: f64) -> Self {
+        Self { seen_l: l, seen_v: v, seen_a: a, l_ref: l, v_ref: v, t_ref: t }
     }
 
     fn l_at(&self, t: f64) -> f64 {
-        self.l_ref + self.seen_v * (t - self.t_ref)
+        let dt = t - self.t_ref;
+        if self.seen_a == 0.0 {
+            self.l_ref + self.v_ref * dt
+        } else {
+            self.l_ref + self.v_ref * dt + 0.5 * self.seen_a * dt * dt
+        }
+    }
+
+    fn v_at(&self, t: f64) -> f64 {
+        if self.seen_a == 0.0 {
+            self.v_ref
+        } else {
+            self.v_ref + self.seen_a * (t - self.t_ref)
+        }
     }
 
     /// Take the input variables at communication point `t`: a new l_MTC restarts the hold from
-    /// it; a new v_MTC alone restarts it from the current extrapolated l_MTC.
-    fn update(&mut self, l: f64, v: f64, t: f64) {
+    /// it (with v_MTC as set); a new v_MTC alone restarts it from the current extrapolated l_MTC;
+    /// a new a_MTC alone restarts it from the current extrapolated l_MTC and v_MTC.
+    fn update(&mut self, l: f64, v: f64, a: f64, t: f64) {
         if l.to_bits() != self.seen_l.to_bits() {
             self.l_ref = l;
+            self.v_ref = v;
             self.t_ref = t;
         } else if v.to_bits() != self.seen_v.to_bits() {
             self.l_ref = self.l_at(t);
+            self.v_ref = v;
+            self.t_ref = t;
+        } else if a.to_bits() != self.seen_a.to_bits() {
+            self.l_ref = self.l_at(t);
+            self.v_ref = self.v_at(t);
             self.t_ref = t;
         }
         self.seen_l = l;
         self.seen_v = v;
+        self.seen_a = a;
     }
 }
 
@@ -247,6 +279,16 @@ fn report_events(before: &MuscleEvents, after: &MuscleEvents, output_flag: phys:
     log.warning(&msg);
 }
 
+/// a_MTC must be finite (checked before the hold takes it, so a bad value changes nothing).
+fn check_a_mtc(v: &Values) -> Result<(), ModelError> {
+    let a = v.real[A_MTC];
+    if a.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::Error(format!("inputs: a_MTC = {a} m/s2 must be finite")))
+    }
+}
+
 /// The error of an l_MTC that leaves no room for the SEE.
 fn l_mtc_too_short(l_mtc: f64) -> MuscleError {
     MuscleError::InvalidInput { name: "l_MTC", value: l_mtc, expected: "longer than l_CE (the SEE length l_MTC - l_CE must be positive)" }
@@ -259,7 +301,7 @@ impl Muscle {
 
     /// The inputs valid at time `t` under the hold.
     fn inputs_at(&self, v: &Values, t: f64) -> MuscleInputs {
-        MuscleInputs { u: v.real[U], l_mtc: self.hold.l_at(t), v_mtc: v.real[V_MTC] }
+        MuscleInputs { u: v.real[U], l_mtc: self.hold.l_at(t), v_mtc: self.hold.v_at(t) }
     }
 
     /// The checks of [`Muscle::outputs`] without the evaluation: valid inputs and state, and
@@ -319,13 +361,14 @@ impl FmuModel for Muscle {
     const STEP_READS_INPUTS: bool = true;
 
     fn new() -> Self {
-        Self { m: None, hold: Hold::new(L_MTC_START, 0.0, 0.0), slack: false, u_prev: U_START, time: 0.0 }
+        Self { m: None, hold: Hold::new(L_MTC_START, 0.0, 0.0, 0.0), slack: false, u_prev: U_START, time: 0.0 }
     }
 
     fn initialize(&mut self, v: &mut Values, t0: f64, log: &mut dyn Log) -> Result<(), ModelError> {
         let p = params(v)?;
         let inputs = MuscleInputs { u: v.real[U], l_mtc: v.real[L_MTC], v_mtc: v.real[V_MTC] };
         inputs.validate().map_err(|e| ModelError::Error(e.to_string()))?;
+        check_a_mtc(v)?;
         let mut m = if v.boolean[INIT_EQUILIBRIUM] {
             phys::Muscle::equilibrium(p, inputs.u, inputs.l_mtc).map_err(|e| ModelError::Error(format!("initial state: {e}")))?
         } else {
@@ -334,7 +377,7 @@ impl FmuModel for Muscle {
         };
         m.tol = Tolerance { rtol: v.real[RTOL], atol: v.real[ATOL], ..Tolerance::default() };
         self.m = Some(m);
-        self.hold = Hold::new(inputs.l_mtc, inputs.v_mtc, t0);
+        self.hold = Hold::new(inputs.l_mtc, inputs.v_mtc, v.real[A_MTC], t0);
         self.slack = false;
         self.u_prev = inputs.u;
         self.time = t0;
@@ -355,7 +398,8 @@ impl FmuModel for Muscle {
     }
 
     fn calculate(&mut self, v: &mut Values, t: f64, log: &mut dyn Log) -> Result<(), ModelError> {
-        self.hold.update(v.real[L_MTC], v.real[V_MTC], t);
+        check_a_mtc(v)?;
+        self.hold.update(v.real[L_MTC], v.real[V_MTC], v.real[A_MTC], t);
         let inputs = self.inputs_at(v, t);
         let o = self.outputs(&inputs).map_err(|e| model_error("inputs", e))?;
         report_events(&MuscleEvents::default(), &MuscleEvents::default(), o.flag, t, log);
@@ -363,7 +407,8 @@ impl FmuModel for Muscle {
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, log: &mut dyn Log) -> Result<StepOutcome, ModelError> {
-        self.hold.update(v.real[L_MTC], v.real[V_MTC], self.time);
+        check_a_mtc(v)?;
+        self.hold.update(v.real[L_MTC], v.real[V_MTC], v.real[A_MTC], self.time);
         let inputs = self.inputs_at(v, t);
         // The inputs and the geometry at the start of the step (an input error), with the checks
         // of `outputs` short of evaluating the muscle (the step evaluates it from the same state).
@@ -374,9 +419,10 @@ impl FmuModel for Muscle {
         let saved = m.clone();
         let before = m.events;
         let u_start = if v.boolean[INTERPOLATE_U] { self.u_prev } else { inputs.u };
-        m.step_with_u_start(inputs, u_start, h).map_err(|e| model_error(&format!("step from t = {t} s"), e))?;
+        let a = self.hold.seen_a;
+        m.step_accel(inputs, u_start, a, h).map_err(|e| model_error(&format!("step from t = {t} s"), e))?;
         let after = m.events;
-        let end = inputs.advanced(h);
+        let end = inputs.advanced_accel(h, a);
         let o = match self.outputs(&end) {
             Ok(o) => o,
             Err(e) => {
@@ -426,14 +472,30 @@ mod tests {
 
     #[test]
     fn hold_follows_the_last_set_inputs() {
-        let mut h = Hold::new(0.3, 0.1, 0.0);
+        let mut h = Hold::new(0.3, 0.1, 0.0, 0.0);
         assert_eq!(h.l_at(0.5), 0.35);
-        h.update(0.3, 0.1, 0.5); // nothing new: keeps extrapolating
+        h.update(0.3, 0.1, 0.0, 0.5); // nothing new: keeps extrapolating
         assert_eq!(h.l_at(1.0), 0.4);
-        h.update(0.3, -0.2, 1.0); // only v_MTC: continues from l(1.0) = 0.4
+        assert_eq!(h.v_at(1.0), 0.1);
+        h.update(0.3, -0.2, 0.0, 1.0); // only v_MTC: continues from l(1.0) = 0.4
         assert!((h.l_at(1.5) - 0.3).abs() < 1e-15);
-        h.update(0.32, -0.2, 1.5); // a new l_MTC restarts the hold
+        h.update(0.32, -0.2, 0.0, 1.5); // a new l_MTC restarts the hold
         assert_eq!(h.l_at(1.5), 0.32);
+    }
+
+    /// With a_MTC the hold is the Taylor polynomial l + v dt + a dt^2 / 2, v + a dt; a new a_MTC
+    /// alone continues l and v from their extrapolated values.
+    #[test]
+    fn hold_with_acceleration_is_second_order() {
+        let mut h = Hold::new(0.3, 0.1, 2.0, 0.0);
+        assert!((h.l_at(0.5) - (0.3 + 0.05 + 0.25)).abs() < 1e-15);
+        assert!((h.v_at(0.5) - 1.1).abs() < 1e-15);
+        h.update(0.3, 0.1, -4.0, 0.5); // only a_MTC: from l(0.5) = 0.6, v(0.5) = 1.1
+        assert!((h.l_at(1.0) - (0.6 + 0.55 - 0.5)).abs() < 1e-15);
+        assert!((h.v_at(1.0) - (1.1 - 2.0)).abs() < 1e-15);
+        h.update(0.31, 0.0, -4.0, 1.0); // new l_MTC and v_MTC restart it, a_MTC stays
+        assert_eq!((h.l_at(1.0), h.v_at(1.0)), (0.31, 0.0));
+        assert!((h.v_at(1.25) + 1.0).abs() < 1e-15);
     }
 
     #[test]

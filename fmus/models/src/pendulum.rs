@@ -8,7 +8,10 @@
 //! Angles are rad, forward positive; a forward lean (beta > 0) stretches the extensor, whose pull
 //! gives the restoring torque -r F_extensor. The inputs are held constant over a communication step
 //! (or, with `interpolate_inputs`, interpolated linearly from the previous step's values);
-//! the outputs depend on the state only (no direct feedthrough). When |theta| passes
+//! the outputs depend on the state only (no direct feedthrough), except the MTC accelerations
+//! `a_MTC_*` = -+r beta'', which need the forces acting now: without `interpolate_inputs` those are
+//! the inputs as set (direct feedthrough), with it the values set before the last step (its end
+//! values). When |theta| passes
 //! `topple_angle` the step is completed and the FMU ends the simulation: fmi2DoStep returns
 //! fmi2Discard with fmi2GetBooleanStatus(fmi2Terminated) = true ([`StepOutcome::Terminate`]); the
 //! outputs at the end of that step (with `toppled` = true) can still be read.
@@ -41,6 +44,8 @@ const R_MOMENT: usize = 17;
 const L_MTC0: usize = 18;
 const THETA_START: usize = 19;
 const TOPPLE_ANGLE: usize = 20;
+const A_MTC_FLEXOR: usize = 21;
+const A_MTC_EXTENSOR: usize = 22;
 // Integer value references.
 const PERTURBATION: usize = 0;
 // Boolean value references.
@@ -76,6 +81,8 @@ const VARIABLES: &[VarDef] = &[
     VarDef::real(L_MTC0 as u32, "l_MTC0", Parameter, "m", 0.33, "Muscle-tendon length of both muscles at beta = 0 (not in the paper)").range(0.0, INF).display("mm"),
     VarDef::real(THETA_START as u32, "theta_start", Parameter, "rad", 0.0, "theta at the start time (omega starts at 0)").range(-PI, PI).display("deg"),
     VarDef::real(TOPPLE_ANGLE as u32, "topple_angle", Parameter, "rad", 30.0 * DEG, "|theta| beyond which S1 has toppled and the simulation ends (max 2 pi: never for a free swing)").range(0.0, TOPPLE_MAX).display("deg"),
+    VarDef::real(A_MTC_FLEXOR as u32, "a_MTC_flexor", Output, "m/s2", 0.0, "Flexor MTC acceleration -r_moment beta'' now, for the forces acting now (with interpolate_inputs: those set before the last step; otherwise the inputs as set); connect to the muscle's a_MTC for a second-order hold of l_MTC"),
+    VarDef::real(A_MTC_EXTENSOR as u32, "a_MTC_extensor", Output, "m/s2", 0.0, "Extensor MTC acceleration r_moment beta'' now (see a_MTC_flexor)"),
     VarDef::integer(PERTURBATION as u32, "perturbation", Parameter, 0, 0, 3, "Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)"),
     VarDef::boolean(TOPPLED as u32, "toppled", Output, false, "|theta| > topple_angle (latched); the step that sets it returns fmi2Discard with fmi2Terminated"),
     VarDef::boolean(INTERPOLATE_INPUTS as u32, "interpolate_inputs", Parameter, false, "false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)"),
@@ -119,8 +126,21 @@ fn params(v: &Values) -> Result<PendulumParams, ModelError> {
 }
 
 impl Pendulum {
+    /// The inputs acting at the current communication point: with `interpolate_inputs` the values
+    /// set before the last step are its end values, so those; otherwise the inputs as set.
+    fn inputs_now(&self, v: &Values) -> PendulumInputs {
+        if v.boolean[INTERPOLATE_INPUTS] {
+            self.prev
+        } else {
+            inputs(v)
+        }
+    }
+
     fn write_outputs(&self, v: &mut Values, t: f64) -> Result<(), ModelError> {
         let o = self.plant.outputs(t);
+        let a = self.plant.p.r_moment * self.plant.beta_ddot(t, &self.inputs_now(v));
+        v.real[A_MTC_FLEXOR] = finite("a_MTC_flexor", -a)?;
+        v.real[A_MTC_EXTENSOR] = finite("a_MTC_extensor", a)?;
         v.real[THETA] = finite("theta", o.theta)?;
         v.real[OMEGA] = finite("omega", o.omega)?;
         v.real[ALPHA] = finite("alpha", o.alpha)?;
@@ -151,6 +171,16 @@ impl FmuModel for Pendulum {
         self.plant = Plant::new(params(v)?).map_err(ModelError::Error)?;
         self.prev = inputs(v);
         self.write_outputs(v, t0)
+    }
+
+    /// Without `interpolate_inputs` the accelerations follow the inputs as set (with it, no output
+    /// depends on the inputs set since the last step).
+    fn calculate(&mut self, v: &mut Values, t: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        if v.boolean[INTERPOLATE_INPUTS] {
+            return Ok(());
+        }
+        inputs(v).validate().map_err(ModelError::Error)?;
+        self.write_outputs(v, t)
     }
 
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, _log: &mut dyn Log) -> Result<StepOutcome, ModelError> {
@@ -219,6 +249,46 @@ mod tests {
         // The outputs are those at the end of the terminating step.
         assert!(v.boolean[TOPPLED] && v.real[THETA] > 30f64.to_radians());
         assert!((1300..1470).contains(&n), "{n}");
+        Ok(())
+    }
+
+    /// a_MTC_* is the time derivative of v_MTC_* (central difference over two 1e-5 s steps), follows
+    /// a set of the forces at once without `interpolate_inputs` (direct feedthrough), and with it
+    /// keeps the forces of the last step until the next one.
+    #[test]
+    fn accelerations_are_the_derivative_of_the_velocities() -> Result<(), ModelError> {
+        let mut v = start();
+        v.real[THETA_START] = 0.02;
+        v.real[R_MOMENT] = 0.08;
+        v.integer[PERTURBATION] = 2;
+        v.real[F_FLEXOR] = 900.0;
+        v.real[F_EXTENSOR] = 1400.0;
+        let mut m = Pendulum::new();
+        m.initialize(&mut v, 0.0, &mut NoLog)?;
+        let h = 1e-5;
+        let mut prev_v = v.real[V_MTC_EXTENSOR];
+        let mut prev_a = v.real[A_MTC_EXTENSOR];
+        for n in 0..200 {
+            m.do_step(&mut v, f64::from(n) * h, h, &mut NoLog)?;
+            let fd = (v.real[V_MTC_EXTENSOR] - prev_v) / h;
+            let mean = 0.5 * (prev_a + v.real[A_MTC_EXTENSOR]);
+            assert!((fd - mean).abs() < 1e-6 * mean.abs().max(1.0), "step {n}: {fd} vs {mean}");
+            assert_eq!(v.real[A_MTC_FLEXOR], -v.real[A_MTC_EXTENSOR]);
+            prev_v = v.real[V_MTC_EXTENSOR];
+            prev_a = v.real[A_MTC_EXTENSOR];
+        }
+        // Feedthrough: 100 N more extensor force is 8 N m more restoring torque.
+        let a0 = v.real[A_MTC_EXTENSOR];
+        v.real[F_EXTENSOR] += 100.0;
+        m.calculate(&mut v, 200.0 * h, &mut NoLog)?;
+        let want = -0.08 * 0.08 * 100.0 / 45.125;
+        assert!((v.real[A_MTC_EXTENSOR] - a0 - want).abs() < 1e-12, "{} vs {}", v.real[A_MTC_EXTENSOR] - a0, want);
+        // With interpolate_inputs the forces set now act at the end of the next step.
+        v.boolean[INTERPOLATE_INPUTS] = true;
+        let a1 = v.real[A_MTC_EXTENSOR];
+        v.real[F_EXTENSOR] += 100.0;
+        m.calculate(&mut v, 200.0 * h, &mut NoLog)?;
+        assert_eq!(v.real[A_MTC_EXTENSOR], a1);
         Ok(())
     }
 

@@ -237,14 +237,47 @@ impl Derived {
 // Element functions
 // ---------------------------------------------------------------------------------------------
 
+/// x^nu for x >= 0, the power law of the element functions. Table 2's exponents are whole or
+/// half-whole (nu_CE = 4, nu_PEE = nu_SEE = 2.5, Hatze nu = 3): for those, x^nu is computed as
+/// x^n (repeated multiplication) times sqrt(x) for the half, which equals `powf` to within a few
+/// ulp and costs a fraction of it (libm's `pow` was half the run time of a muscle step). Other
+/// exponents go to `powf`.
+#[inline]
+pub fn pow_nu(x: f64, nu: f64) -> f64 {
+    let twice = 2.0 * nu;
+    // `as` saturates and maps NaN to 0, so the round trip is exact only for whole 2 nu in range
+    // (and no call to `trunc`, which is a libm call without SSE4.1).
+    let t = twice as i32;
+    if (0..=32).contains(&t) && f64::from(t) == twice {
+        let whole = match t / 2 {
+            0 => 1.0,
+            1 => x,
+            2 => x * x,
+            3 => x * x * x,
+            4 => {
+                let x2 = x * x;
+                x2 * x2
+            }
+            n => x.powi(n),
+        };
+        if t % 2 == 0 {
+            whole
+        } else {
+            whole * x.sqrt()
+        }
+    } else {
+        x.powf(nu)
+    }
+}
+
 /// Force-length relation (Haeufle 2014; DESIGN.md 3.2), x = l_CE/l_CE,opt - 1:
 /// F_isom = exp(-|x/dW_des|^nu_des) for l_CE >= l_CE,opt, else exp(-|x/dW_asc|^nu_asc).
 pub fn f_isom(p: &MuscleParams, l_ce: f64) -> f64 {
     let x = l_ce / p.l_ce_opt - 1.0;
     if l_ce >= p.l_ce_opt {
-        (-(x / p.dw_des).abs().powf(p.nu_des)).exp()
+        (-pow_nu((x / p.dw_des).abs(), p.nu_des)).exp()
     } else {
-        (-(x / p.dw_asc).abs().powf(p.nu_asc)).exp()
+        (-pow_nu((x / p.dw_asc).abs(), p.nu_asc)).exp()
     }
 }
 
@@ -258,7 +291,7 @@ pub fn f_pee(p: &MuscleParams, l_ce: f64) -> f64 {
 pub fn f_pee_with(p: &MuscleParams, d: &Derived, l_ce: f64) -> f64 {
     let l0 = d.l_pee0;
     if l_ce >= l0 {
-        d.k_pee * (l_ce - l0).powf(p.nu_pee)
+        d.k_pee * pow_nu(l_ce - l0, p.nu_pee)
     } else {
         0.0
     }
@@ -277,7 +310,7 @@ pub fn f_see_with(p: &MuscleParams, d: &Derived, l_see: f64) -> f64 {
     if l_see <= p.l_see0 {
         0.0
     } else if l_see < d.l_nll {
-        d.k_see_nl * (l_see - p.l_see0).powf(d.nu_see)
+        d.k_see_nl * pow_nu(l_see - p.l_see0, d.nu_see)
     } else {
         p.df_see0 + d.k_see_l * (l_see - d.l_nll)
     }
@@ -504,7 +537,7 @@ pub fn rho(p: &MuscleParams, l_ce: f64) -> f64 {
 /// Hatze (DESIGN.md 3.2): q = (q0 + (rho gamma)^nu) / (1 + (rho gamma)^nu). rho gamma is
 /// clamped at 0 from below (gamma < 0 is unphysical; it can only appear in trial stages).
 pub fn q_hatze(p: &MuscleParams, gamma: f64, l_ce: f64) -> f64 {
-    let rg = (rho(p, l_ce) * gamma).max(0.0).powf(p.hatze_nu);
+    let rg = pow_nu((rho(p, l_ce) * gamma).max(0.0), p.hatze_nu);
     (p.hatze_q0 + rg) / (1.0 + rg)
 }
 
@@ -589,6 +622,16 @@ impl MuscleInputs {
     /// l_MTC + v_MTC tau, with u and v_MTC held.
     pub fn advanced(&self, tau: f64) -> Self {
         Self { l_mtc: self.l_mtc + self.v_mtc * tau, ..*self }
+    }
+
+    /// The inputs `tau` seconds after the communication point under a second-order hold of the
+    /// kinematics with the MTC acceleration `a_mtc` (m/s^2): l_MTC + v_MTC tau + a_MTC tau^2 / 2 and
+    /// v_MTC + a_MTC tau, u held. With `a_mtc = 0` this is [`MuscleInputs::advanced`].
+    pub fn advanced_accel(&self, tau: f64, a_mtc: f64) -> Self {
+        if a_mtc == 0.0 {
+            return self.advanced(tau);
+        }
+        Self { l_mtc: self.l_mtc + self.v_mtc * tau + 0.5 * a_mtc * tau * tau, v_mtc: self.v_mtc + a_mtc * tau, ..*self }
     }
 }
 
@@ -837,7 +880,19 @@ impl Muscle {
     /// the controller first, `inputs.u` is the value at the end of the step; holding it over the
     /// whole step would advance the stimulation by half a step.
     pub fn step_with_u_start(&mut self, inputs: MuscleInputs, u_start: f64, h: f64) -> Result<(), MuscleError> {
+        self.step_accel(inputs, u_start, 0.0, h)
+    }
+
+    /// [`Muscle::step_with_u_start`] with a second-order hold of the MTC kinematics: over the step
+    /// l_MTC(t0 + tau) = l_MTC + v_MTC tau + a_MTC tau^2 / 2 and v_MTC(t0 + tau) = v_MTC + a_MTC tau
+    /// ([`MuscleInputs::advanced_accel`]), with `a_mtc` the MTC acceleration at the start of the
+    /// step (m/s^2; the pendulum puts it out). The serial damper force depends on v_MTC directly,
+    /// so holding v_MTC (a_MTC = 0) makes the force lag by O(h); with a_MTC the lag is O(h^2).
+    pub fn step_accel(&mut self, inputs: MuscleInputs, u_start: f64, a_mtc: f64, h: f64) -> Result<(), MuscleError> {
         self.p.validate()?;
+        if !a_mtc.is_finite() {
+            return Err(MuscleError::InvalidInput { name: "a_MTC", value: a_mtc, expected: "finite" });
+        }
         inputs.validate()?;
         MuscleInputs { u: u_start, ..inputs }.validate()?;
         if !h.is_finite() || h < 0.0 {
@@ -862,7 +917,8 @@ impl Muscle {
                     return;
                 }
                 let q = q_hatze(&p, s.gamma, s.l_ce);
-                let sol = solve_v_ce_d(&p, &consts, s.l_ce, inputs.l_mtc + inputs.v_mtc * t, inputs.v_mtc, q);
+                let k = inputs.advanced_accel(t, a_mtc);
+                let sol = solve_v_ce_d(&p, &consts, s.l_ce, k.l_mtc, k.v_mtc, q);
                 events.record(sol.flag);
                 d[0] = sol.v_ce;
                 d[1] = gamma_dot(&p, u_start + (inputs.u - u_start) * (t / h), s.gamma);
@@ -1248,6 +1304,68 @@ mod tests {
         assert!(Muscle::new(p, 0.5, 0.5).unwrap_err().to_string().contains("l_CE = 0.5"));
         assert!(m.step(ok, 0.0).is_ok() && m == before);
         assert!(m.checked_outputs(&ok).is_ok());
+    }
+
+    /// pow_nu equals powf to within (4 + nu) ulp for the exponents of the fast path (Table 2's
+    /// 2.5, 3 and 4 among them; powi's repeated squaring loses about an ulp per multiplication),
+    /// and is powf itself for any other exponent.
+    #[test]
+    fn pow_nu_matches_powf() {
+        for nu in [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.5, 16.0] {
+            for k in 0..2000 {
+                let x = 1e-3 * f64::from(k) * 1.37;
+                let (a, b) = (pow_nu(x, nu), x.powf(nu));
+                assert!((a - b).abs() <= (4.0 + nu) * f64::EPSILON * b.abs(), "x = {x}, nu = {nu}: {a} vs {b}");
+            }
+        }
+        for nu in [0.3, 2.25, 16.5, 40.0, -1.0, f64::NAN] {
+            let x = 0.731_f64;
+            assert_eq!(pow_nu(x, nu).to_bits(), x.powf(nu).to_bits(), "nu = {nu}");
+        }
+    }
+
+    /// The second-order hold: with l_MTC(t) an exact parabola, one 20 ms step with a_MTC matches
+    /// a tight integration with the exact l_MTC(t) and v_MTC(t) to 1e-9 relative in l_CE, and
+    /// the output force to 1e-7; holding v_MTC instead is 1000x worse in the force (serial damper).
+    #[test]
+    fn acceleration_hold_matches_the_exact_kinematics() {
+        let p = MuscleParams::default();
+        let (l0, v0, a) = (0.34, 0.05, -1.5);
+        let h = 0.02;
+        let start = Muscle::equilibrium(p, 0.3, l0).unwrap();
+        let inputs = MuscleInputs { u: 0.3, l_mtc: l0, v_mtc: v0 };
+        // Reference: 2000 fixed Dormand-Prince steps with the exact kinematics.
+        let consts = Derived::new(&p);
+        let mut y = [start.s.l_ce, start.s.gamma];
+        let mut f = |t: f64, y: &[f64; 2], d: &mut [f64; 2]| {
+            let q = q_hatze(&p, y[1], y[0]);
+            d[0] = solve_v_ce_d(&p, &consts, y[0], l0 + v0 * t + 0.5 * a * t * t, v0 + a * t, q).v_ce;
+            d[1] = gamma_dot(&p, 0.3, y[1]);
+        };
+        let n = 2000;
+        for k in 0..n {
+            ode::dopri5_step(&mut f, f64::from(k) * h / f64::from(n), &mut y, h / f64::from(n));
+        }
+        let end = MuscleInputs { u: 0.3, l_mtc: l0 + v0 * h + 0.5 * a * h * h, v_mtc: v0 + a * h };
+        let f_ref = evaluate(&p, y[0], y[1], end.l_mtc, end.v_mtc).f_mtc;
+        let mut m = start.clone();
+        m.step_accel(inputs, 0.3, a, h).unwrap();
+        assert!(rel(m.s.l_ce, y[0]) < 1e-9, "{} vs {}", m.s.l_ce, y[0]);
+        let adv = inputs.advanced_accel(h, a);
+        assert!(rel(adv.l_mtc, end.l_mtc) < 1e-15 && rel(adv.v_mtc, end.v_mtc) < 1e-15);
+        let f_acc = m.outputs(&adv).f_mtc;
+        let mut held = start.clone();
+        held.step(inputs, h).unwrap();
+        let f_held = held.outputs(&inputs.advanced(h)).f_mtc;
+        assert!(rel(f_acc, f_ref) < 1e-7, "{f_acc} vs {f_ref}");
+        assert!(rel(f_held, f_ref) > 1e3 * rel(f_acc, f_ref), "held {f_held}, with a {f_acc}, exact {f_ref}");
+        // a_MTC = 0 is the first-order hold, bit for bit; a non-finite a_MTC is refused.
+        let mut z = start.clone();
+        z.step_accel(inputs, 0.3, 0.0, h).unwrap();
+        assert_eq!(z, held);
+        let mut bad = start.clone();
+        assert!(bad.step_accel(inputs, 0.3, f64::NAN, h).unwrap_err().to_string().contains("a_MTC"));
+        assert_eq!(bad, start);
     }
 
     /// Quick release: isometric at equilibrium, l_MTC stepped shorter so F_SEE drops to a load,

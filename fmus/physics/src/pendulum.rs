@@ -331,6 +331,13 @@ impl Pendulum {
         }
     }
 
+    /// beta'' = theta'' - alpha''(t) (rad/s^2) in the current state with the inputs `u`: the
+    /// acceleration of the MTC lengths is then -r beta'' (flexor) and +r beta'' (extensor).
+    pub fn beta_ddot(&self, t: f64, u: &PendulumInputs) -> f64 {
+        let p = &self.p;
+        p.angular_acceleration(self.s.theta, p.total_torque(u)) - p.alpha_ddot(t)
+    }
+
     /// Advance from `t` to `t + h` with the inputs held constant, error-controlled to `p.tol`
     /// (Dormand-Prince 5(4) substeps). Non-finite inputs, `t` or `h`, or `h < 0`, are errors that
     /// leave the state unchanged. After toppling the integration goes on; `toppled` stays set.
@@ -516,6 +523,9 @@ mod tests {
         let u = PendulumInputs { tau: -30.0, f_flexor: 200.0, f_extensor: 250.0 };
         let h = 1e-5;
         let mut worst = 0.0f64;
+        let mut worst_a = 0.0f64;
+        let pend_ddot = |s: &Pendulum, t: f64, u: &PendulumInputs| s.beta_ddot(t, u);
+        let mut o0_state = pend.clone();
         for k in 0..20_000 {
             let t = k as f64 * h;
             let o0 = pend.outputs(t);
@@ -525,6 +535,11 @@ mod tests {
             let fd_f = (o1.l_mtc_flexor - o0.l_mtc_flexor) / h;
             worst = worst.max((fd_e - 0.5 * (o0.v_mtc_extensor + o1.v_mtc_extensor)).abs());
             worst = worst.max((fd_f - 0.5 * (o0.v_mtc_flexor + o1.v_mtc_flexor)).abs());
+            // beta'' (the MTC acceleration / r) is the derivative of beta_dot.
+            let fd_b = (o1.beta_dot - o0.beta_dot) / h;
+            let mean_b = 0.5 * (pend_ddot(&o0_state, t, &u) + pend.beta_ddot(t + h, &u));
+            worst_a = worst_a.max((fd_b - mean_b).abs());
+            o0_state = pend.clone();
             // Geometry identities.
             assert!((o1.l_mtc_extensor + o1.l_mtc_flexor - 2.0 * p.l_mtc0).abs() < 1e-15);
             assert!((o1.beta - (o1.theta - o1.alpha)).abs() < 1e-18);
@@ -537,6 +552,8 @@ mod tests {
         // Trapezoid difference error of ~h^2 |l'''| / 12 (|l'''| ~ r A (2 pi)^3 + r theta'''):
         eprintln!("v_MTC vs finite difference: worst {worst:e} m/s");
         assert!(worst < 1e-8, "v_MTC vs finite difference of l_MTC: {worst} m/s");
+        eprintln!("beta'' vs finite difference of beta_dot: worst {worst_a:e} rad/s^2");
+        assert!(worst_a < 1e-6, "beta'' vs finite difference of beta_dot: {worst_a} rad/s^2");
         Ok(())
     }
 
