@@ -2,10 +2,12 @@
 # Side by side with OpenSim 4.6 and MuJoCo on the E5 stance task (issue 10; outside CI).
 #   bash scripts/bench_tools.sh [OUT_DIR] [ROUNDS] [REPEATS]      (defaults: results/tools, 3, 3)
 # Creates the venv .venv-tools with scripts/requirements-tools.txt, packages the FMUs, builds
-# examples/bench_tools.rs, then runs: our FMU co-simulation and in-process model
-# (examples/bench_tools.rs), OpenSim (scripts/tools/opensim_stance.py), MuJoCo
-# (scripts/tools/mujoco_stance.py), and prints the table (scripts/tools/compare.py), which it also
-# writes to OUT_DIR/table.md with the figure OUT_DIR/stance_tools.png. The tools run in ROUNDS
+# examples/bench_tools.rs, then runs: our FMU co-simulation and in-process model over a grid of
+# communication steps (examples/bench_tools.rs), OpenSim over a grid of integrator accuracies
+# (scripts/tools/opensim_stance.py), MuJoCo over a grid of timesteps (scripts/tools/mujoco_stance.py),
+# each run with its error against the same tool's converged solution, and prints the tables
+# (scripts/tools/compare.py: defaults, matched accuracy, the whole grid, the targets), which it
+# also writes to OUT_DIR/table.md with the figure OUT_DIR/stance_tools.png. The tools run in ROUNDS
 # interleaved rounds of REPEATS runs each (so a burst of load from other users of the machine hits
 # every tool alike); the table gives the minimum wall time over all of them and the median of the
 # per-round minima. BENCH_TOOLS_NO_BUILD=1 skips the build (uses what target/ holds).

@@ -19,8 +19,10 @@ Cases:
   P_ramp:    the E5 muscle P case: foot ramp alpha = 1 deg min(t, 1), u = clip(u0 -+ stim_gain Kp
              beta(t - 0.1 s)) from the beta history of the script (linear interpolation; beta0 before
              0.1 s), set every 1 ms step from Python (the Python loop is part of the timing).
-Integrator: --integrator (default Euler, MuJoCo's default) with timestep --dt (default 1 ms, the
-communication step of E5; MuJoCo's default is 2 ms).
+Integrator: --integrator (default Euler, MuJoCo's default). Timesteps: the grid 0.5, 1, 2 (MuJoCo's
+default, role "default"), 5 and 10 ms, or only --dt S. Each run's error is the largest |beta - beta_ref|
+in % of the reference's peak |beta|, the reference being the same case at 0.1 ms (the same
+integrator; semi-implicit Euler is first order, so its own error is about a tenth of the 1 ms run's).
 
 Usage: python mujoco_stance.py [--out DIR] [--repeats N] [--tilt-deg D] [--dt S] [--integrator NAME]
 """
@@ -158,33 +160,58 @@ def static_stiffness(m, d, cal, eps=1e-4):
     return -(tau[0] - tau[1]) / (2 * eps)
 
 
+DEFAULT_DT = 0.002  # MuJoCo's default timestep
+GRID_DT = (0.0005, 0.001, 0.002, 0.005, 0.01)
+REF_DT = 0.0001  # the converged run each setting is measured against (Euler is first order)
+
+
+def run_case(case, cal, dt, integ, theta0, repeats):
+    """(wall, simulated, trajectory) of one case at timestep dt."""
+    if case == "none_tilt":
+        m = mujoco.MjModel.from_xml_string(mjcf(cal, dt, integ, foot=False))
+        d = mujoco.MjData(m)
+        return none_tilt(m, d, cal, theta0, repeats)
+    m = mujoco.MjModel.from_xml_string(mjcf(cal, dt, integ, foot=True))
+    d = mujoco.MjData(m)
+    return p_ramp(m, d, cal, repeats)
+
+
+def error_pct(traj, ref):
+    """Largest |beta - beta_ref| at the run's samples (reference interpolated linearly from its
+    0.1 ms samples), in % of the reference's peak |beta|."""
+    t, beta = np.asarray(traj[0]), np.asarray(traj[2])
+    rt, rb = np.asarray(ref[0]), np.asarray(ref[2])
+    return 100.0 * float(np.abs(beta - np.interp(t, rt, rb)).max()) / float(np.abs(rb).max())
+
+
 def main():
     cal = c.e5()
     out = c.out_dir()
     repeats = c.arg("repeats", 3, int)
     theta0 = math.radians(c.arg("tilt-deg", 1.0))
-    dt = c.arg("dt", c.STEP)
     integ = c.arg("integrator", "Euler", str)
-    m = mujoco.MjModel.from_xml_string(mjcf(cal, dt, integ, foot=False))
+    grid = [c.arg("dt", None)] if c.arg("dt", None) is not None else list(GRID_DT)
+    m = mujoco.MjModel.from_xml_string(mjcf(cal, DEFAULT_DT, integ, foot=False))
     d = mujoco.MjData(m)
     reset(m, d, cal, 0.0)
     info = {"f_upright": float(-d.actuator_force[0]), "stiffness": static_stiffness(m, d, cal),
-            "integrator": f"{integ}, dt {dt:g} s", "mujoco": mujoco.__version__}
+            "integrator": integ, "mujoco": mujoco.__version__}
     runs = []
     for case in ("none_tilt", "P_ramp"):
-        if case == "none_tilt":
-            wall, sim_t, traj = none_tilt(m, d, cal, theta0, repeats)
-            how = "mj_step(nstep) in C"
-        else:
-            m = mujoco.MjModel.from_xml_string(mjcf(cal, dt, integ, foot=True))
-            d = mujoco.MjData(m)
-            wall, sim_t, traj = p_ramp(m, d, cal, repeats)
-            how = "Python loop, delayed P"
-        c.write_traj(os.path.join(out, f"traj_mujoco_{case}.csv"), *traj)
-        runs.append({"impl": "mujoco", "case": case, "wall_s": wall, "simulated_s": sim_t, "rtf": sim_t / wall,
-                     "steps": int(round(sim_t / dt)), "loop": how, **info})
-        print(f"MuJoCo {case} ({how}): {wall:.4f} s for {sim_t:g} s (RTF {sim_t / wall:.0f}), upright force "
-              f"{info['f_upright']:.0f} N, static stiffness {info['stiffness']:.0f} N m/rad", flush=True)
+        how = "mj_step(nstep) in C" if case == "none_tilt" else "Python loop, delayed P"
+        _, _, ref = run_case(case, cal, REF_DT, integ, theta0, 1)
+        for dt in grid:
+            wall, sim_t, traj = run_case(case, cal, dt, integ, theta0, repeats)
+            err = error_pct(traj, ref)
+            role = "default" if dt == DEFAULT_DT else "grid"
+            if role == "default":
+                c.write_traj(os.path.join(out, f"traj_mujoco_{case}.csv"), *traj)
+            runs.append({"impl": "mujoco", "case": case, "role": role, "setting": f"dt {dt * 1e3:g} ms",
+                         "step_s": dt, "wall_s": wall, "simulated_s": sim_t, "rtf": sim_t / wall, "err_pct": err,
+                         "steps": int(round(sim_t / dt)), "loop": how, **info})
+            print(f"MuJoCo {case} dt {dt * 1e3:g} ms ({how}): {wall * 1e3:.2f} ms for {sim_t:g} s "
+                  f"(RTF {sim_t / wall:.0f}), error {err:.3f} % of peak |beta| vs dt {REF_DT * 1e3:g} ms", flush=True)
+    print(f"MuJoCo: upright force {info['f_upright']:.0f} N, static stiffness {info['stiffness']:.0f} N m/rad")
     c.write_timings(os.path.join(out, "mujoco_timings.json"), runs)
 
 

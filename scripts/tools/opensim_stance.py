@@ -7,7 +7,10 @@ FunctionBasedPath whose length is l_MTC0 + r theta (extensor) and l_MTC0 - r the
 constant moment arm r of our pendulum, no via points or wrapping. Each muscle's excitation is held at
 the co-contraction u0 by a PrescribedController (no feedback); start tilt theta0; muscles equilibrated
 (fibre velocity 0) at the start; 20 s with the Manager's default integrator (Runge-Kutta-Merson) at
-its default accuracy 1e-5 unless --accuracy is given.
+its default accuracy (no setIntegratorAccuracy call: Simbody's default 1e-3; a run at 1e-3 is
+bit-identical) and at 1e-2, 1e-4, 1e-5 (or only --accuracy A). Each run's error is the
+largest |beta - beta_ref| in % of the reference's peak |beta|, the reference being the same model at
+accuracy 1e-9.
 
 Muscle models (OpenSim defaults for everything not named above):
   millard:  Millard2012EquilibriumMuscle, compliant tendon (ignore_tendon_compliance false),
@@ -119,6 +122,19 @@ def run(kind, cal, theta0, accuracy, repeats):
     return best, simulated, n_steps, (t, th, ff, fe), info
 
 
+# None: the Manager's own default, i.e. no setIntegratorAccuracy call. That is Simbody's default
+# accuracy 1e-3 (measured: a run at 1e-3 is bit-identical to it).
+GRID_ACCURACY = (None, 1e-2, 1e-4, 1e-5)
+REF_ACCURACY = 1e-9  # the converged run each setting is measured against
+
+
+def error_pct(t, th, ref):
+    """Largest |theta - theta_ref| at the run's output times (the reference interpolated linearly
+    between its own steps), in % of the reference's peak |theta|. theta = beta: no foot motion."""
+    rt, rth = np.asarray(ref[0]), np.asarray(ref[1])
+    return 100.0 * float(np.abs(np.asarray(th) - np.interp(t, rt, rth)).max()) / float(np.abs(rth).max())
+
+
 def main():
     osim.Logger.removeFileSink()
     osim.Logger.setLevelString("warn")
@@ -126,21 +142,28 @@ def main():
     out = c.out_dir()
     repeats = c.arg("repeats", 3, int)
     theta0 = math.radians(c.arg("tilt-deg", 1.0))
-    accuracy = c.arg("accuracy", None)
+    grid = [c.arg("accuracy", None)] if c.arg("accuracy", None) is not None else list(GRID_ACCURACY)
     runs = []
     for kind in ("millard", "degroote"):
-        wall, sim_t, n_steps, (t, th, ff, fe), info = run(kind, cal, theta0, accuracy, repeats)
-        th = np.array(th)
-        c.write_traj(os.path.join(out, f"traj_opensim_{kind}_none_tilt.csv"), t, th, th, ff, fe)
-        acc = accuracy if accuracy is not None else 1e-5
-        runs.append({
-            "impl": f"opensim_{kind}", "case": "none_tilt", "wall_s": wall, "simulated_s": sim_t,
-            "rtf": sim_t / wall, "integrator": f"Runge-Kutta-Merson, accuracy {acc:g}",
-            "steps": n_steps, **info,
-        })
-        print(f"OpenSim {kind}: {wall:.3f} s for {sim_t:g} s (RTF {sim_t / wall:.1f}), {n_steps} steps, "
-              f"upright force {info['f_upright']:.0f} N, fibre {info['l_fibre_upright']:.4f} m, "
-              f"static stiffness {info['stiffness']:.0f} N m/rad", flush=True)
+        _, _, ref_steps, (rt, rth, _, _), _ = run(kind, cal, theta0, REF_ACCURACY, 1)
+        for acc in grid:
+            wall, sim_t, n_steps, (t, th, ff, fe), info = run(kind, cal, theta0, acc, repeats)
+            th = np.array(th)
+            err = error_pct(t, th, (rt, rth))
+            role = "default" if acc is None else "grid"
+            label = "default (1e-3)" if acc is None else f"{acc:g}"
+            if role == "default":
+                c.write_traj(os.path.join(out, f"traj_opensim_{kind}_none_tilt.csv"), t, th, th, ff, fe)
+            runs.append({
+                "impl": f"opensim_{kind}", "case": "none_tilt", "role": role, "setting": f"accuracy {label}",
+                "accuracy": 1e-3 if acc is None else acc, "wall_s": wall, "simulated_s": sim_t, "rtf": sim_t / wall, "err_pct": err,
+                "integrator": f"Runge-Kutta-Merson, accuracy {label}", "steps": n_steps,
+                "reference_steps": ref_steps, **info,
+            })
+            print(f"OpenSim {kind} accuracy {label}: {wall:.3f} s for {sim_t:g} s (RTF {sim_t / wall:.1f}), "
+                  f"{n_steps} steps, error {err:.3f} % of peak |beta| vs accuracy {REF_ACCURACY:g} "
+                  f"({ref_steps} steps), upright force {info['f_upright']:.0f} N, fibre "
+                  f"{info['l_fibre_upright']:.4f} m, static stiffness {info['stiffness']:.0f} N m/rad", flush=True)
     c.write_timings(os.path.join(out, "opensim_timings.json"), runs)
 
 
