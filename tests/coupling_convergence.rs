@@ -1,6 +1,7 @@
 //! Jacobi and Gauss-Seidel co-simulations of the muscle-driven stance task (E5, P controller, ramp)
 //! converge to the monolithic reference as the communication step shrinks, and at 1 ms the
-//! Gauss-Seidel run is within 1 % of the reference's peak |beta|.
+//! Gauss-Seidel run is within 0.01 % of the reference's peak |beta| (with the MTC acceleration
+//! connected; 0.21 % without).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
@@ -53,7 +54,8 @@ fn jacobi_and_gauss_seidel_converge_to_the_monolithic_reference() {
         eprintln!("{alg:?}: max |delta beta| / peak at 2, 1, 0.5 ms: {:?}", errs.iter().map(|e| e / peak).collect::<Vec<_>>());
         assert!(errs[0] > errs[1] && errs[1] > errs[2], "{alg:?} does not converge: {errs:?}");
         if alg == Algorithm::GaussSeidel {
-            assert!(errs[1] < 0.01 * peak, "Gauss-Seidel at 1 ms: {} of peak", errs[1] / peak);
+            // Measured: 1.5e-5 of peak with the MTC acceleration connected.
+            assert!(errs[1] < 1e-4 * peak, "Gauss-Seidel at 1 ms: {} of peak", errs[1] / peak);
         }
     }
 }
@@ -67,7 +69,7 @@ fn variable_steps_with_rollback_meet_the_reference_with_fewer_steps() {
     let reference = stance::reference(&setup, STOP, 1e-4, 10).unwrap();
     let mut loaded = Loaded::from_file(&root.join("experiments/e5_muscles.json")).unwrap();
     loaded.exp.stop = STOP;
-    loaded.exp.variable_step = Some(hill_cosim::master::experiment::VariableStep { tolerance: 1e-5, min_step: 1e-4, max_step: 2e-2 });
+    loaded.exp.variable_step = Some(hill_cosim::master::experiment::VariableStep { tolerance: 1e-6, min_step: 1e-4, max_step: 2e-2 });
     let prep = Prepared::new(loaded, &fmu_dir).unwrap();
     let (name, set) = prep.points()[6].clone();
     assert_eq!(name, "PID | ramp");
@@ -88,8 +90,9 @@ fn variable_steps_with_rollback_meet_the_reference_with_fewer_steps() {
     }
     let steps = r.times.len() - 1;
     eprintln!("variable steps: {steps} accepted steps for {STOP} s, max |delta beta| {:.3e} of peak", worst / reference.peak_abs());
-    assert!(worst < 0.01 * reference.peak_abs());
-    assert!(steps < (STOP / 1e-3) as usize, "{steps} steps");
+    // Measured: 535 steps, 6.1e-4 of peak.
+    assert!(worst < 2e-3 * reference.peak_abs());
+    assert!(steps < (STOP / 1e-3) as usize / 4, "{steps} steps");
     let h: Vec<f64> = r.times.windows(2).map(|w| w[1] - w[0]).collect();
     let (hmin, hmax) = h.iter().fold((f64::INFINITY, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
     assert!(hmax > 2.0 * hmin, "the step size did not adapt: {hmin} .. {hmax}");
