@@ -111,3 +111,41 @@ fn variable_steps_end_on_event_times() {
     let v_hill = -0.042 * (13.4 - 5.0) / (5.0 + 2.68);
     assert!((v - v_hill).abs() < 1e-9 * v_hill.abs(), "{v} vs {v_hill}");
 }
+
+/// The MTC acceleration (`pendulum.a_MTC_*` -> `*.a_MTC`) makes the coupling error of the muscle
+/// P ramp case second order in the communication step, so that 10 ms steps stay within 1 % of the
+/// reference's peak |beta| over the whole 20 s. Without the connections the held v_MTC makes the
+/// serial damper force lag by O(H) (measured: 0.69 % with, 5.1 % without at 10 ms; 0.16 % with at
+/// 5 ms).
+#[test]
+fn mtc_acceleration_makes_large_steps_accurate() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let fmu_dir = common::fmu_path("muscle").parent().unwrap().to_path_buf();
+    let cal = hill_cosim::experiments::e5::calibration().unwrap();
+    let stop = 20.0;
+    let setup = stance::e5_setup(Actuator::Muscles, ControllerMode::P, Perturbation::Ramp, &cal);
+    let reference = stance::reference(&setup, stop, 2.5e-4, 4).unwrap();
+    let peak = reference.peak_abs();
+    let run = |h: f64, accel: bool| {
+        let mut loaded = Loaded::from_file(&root.join("experiments/e5_muscles.json")).unwrap();
+        let before = loaded.exp.connections.len();
+        if !accel {
+            loaded.exp.connections.retain(|c| !c.to.ends_with(".a_MTC"));
+            assert_eq!(loaded.exp.connections.len(), before - 2, "the file connects both muscles' a_MTC");
+        }
+        loaded.exp.stop = stop;
+        loaded.exp.step = h;
+        let prep = Prepared::new(loaded, &fmu_dir).unwrap();
+        let (name, set) = prep.points()[3].clone();
+        assert_eq!(name, "P | ramp");
+        let r = prep.run(&set).unwrap();
+        assert!(r.ended_early.is_none());
+        max_err(&r.times, &r.column("pendulum.beta").unwrap(), &reference) / peak
+    };
+    let (with_5, with_10, without_10) = (run(5e-3, true), run(1e-2, true), run(1e-2, false));
+    eprintln!("P ramp, error / peak: with a_MTC {with_5:.3e} (5 ms), {with_10:.3e} (10 ms); without {without_10:.3e} (10 ms)");
+    assert!(with_10 < 0.01, "{with_10}");
+    assert!(without_10 > 5.0 * with_10, "{without_10} vs {with_10}");
+    // Second order: halving the step divides the error by about 4 (first order: 2).
+    assert!(with_10 / with_5 > 3.2, "{with_10} / {with_5}");
+}
