@@ -128,13 +128,13 @@ fn broken_fmus_are_rejected_before_anything_runs() {
     let guid = d.join("guid.fmu");
     common::rezip(&src, &guid, |n, b| {
         if n == "modelDescription.xml" {
-            let s = String::from_utf8(b).unwrap().replace("ce0000000001", "ce0000000099");
+            let s = String::from_utf8(b).unwrap().replacen("guid=\"{", "guid=\"{0", 1);
             Some((n.into(), s.into_bytes()))
         } else {
             Some((n.into(), b))
         }
     });
-    expect_err(&with_fmu("guid", &guid), "guid", &["cannot be instantiated", "ce0000000099"]);
+    expect_err(&with_fmu("guid", &guid), "guid", &["cannot be instantiated", "{06a1c3f0e-"]);
     // An entry whose path leaves the archive (zip slip).
     let slip = d.join("slip.fmu");
     common::rezip(&src, &slip, |n, b| Some((if n.starts_with("documentation") { "../../evil.txt".into() } else { n.into() }, b)));

@@ -51,9 +51,32 @@ fn display_unit(name: &str) -> Option<&'static str> {
     })
 }
 
-/// Problems that make the table unfit for an XML (unknown units, bad value references).
+/// The fingerprint of the model's modelDescription: FNV-1a (64 bit) of the XML with the GUID left
+/// out, as the 12 hex digits of its low 48 bits. Every GUID of this project ends with it (checked
+/// by [`problems`]), so the GUID changes whenever the XML does, as FMI 2.0 asks of it ("fingerprint
+/// of xml-file content"): an importer's cached modelDescription cannot be paired with a binary of
+/// other variables, and no two FMUs share a GUID.
+pub fn fingerprint<M: FmuModel>() -> String {
+    let xml = model_description::<M>().replace(M::GUID, "");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in xml.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{:012x}", h & 0xffff_ffff_ffff)
+}
+
+/// Problems that make the table unfit for an XML (unknown units, bad value references, a GUID
+/// that is not the fingerprint of the XML).
 pub fn problems<M: FmuModel>() -> Vec<String> {
     let mut p = crate::vars::check_table(M::VARIABLES);
+    let fp = fingerprint::<M>();
+    if !M::GUID.ends_with(&format!("{fp}}}")) {
+        p.push(format!(
+            "GUID {} does not end with the fingerprint {fp} of the modelDescription (the table or a description changed): make its last group {fp}",
+            M::GUID
+        ));
+    }
     for d in M::VARIABLES {
         if let Some(u) = d.unit {
             if base_unit(u).is_none() {

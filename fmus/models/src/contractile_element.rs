@@ -130,7 +130,7 @@ fn params(v: &Values) -> Result<(CeParams, f64), ModelError> {
 
 impl FmuModel for ContractileElement {
     const MODEL_IDENTIFIER: &'static str = "contractile_element";
-    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-ce0000000001}";
+    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-1405e50ca20f}";
     const DESCRIPTION: &'static str =
         "Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element";
     const VARIABLES: &'static [VarDef] = VARIABLES;

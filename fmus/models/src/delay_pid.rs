@@ -155,7 +155,7 @@ impl DelayPid {
 
 impl FmuModel for DelayPid {
     const MODEL_IDENTIFIER: &'static str = "delay_pid";
-    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-ce0000000005}";
+    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-4f82f65c53ad}";
     const DESCRIPTION: &'static str =
         "Transport delay and none/P/PID controller with torque and antagonistic stimulation outputs (Schmitt et al. 2013, section 2.5)";
     const VARIABLES: &'static [VarDef] = VARIABLES;

@@ -32,3 +32,30 @@ pub(crate) fn finite(name: &str, x: f64) -> Result<f64, fmi_export::ModelError> 
         Err(fmi_export::ModelError::Error(format!("{name} became {x} (not finite)")))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use fmi_export::FmuModel;
+
+    /// Every GUID is the fingerprint of its modelDescription (`fmi_export::xml::problems`), so no
+    /// two FMUs share one (delay_pid and motor_disc_rig once did).
+    #[test]
+    fn guids_are_fingerprints_and_unique() {
+        let guids = [
+            (crate::contractile_element::ContractileElement::GUID, fmi_export::xml::fingerprint::<crate::contractile_element::ContractileElement>()),
+            (crate::muscle::Muscle::GUID, fmi_export::xml::fingerprint::<crate::muscle::Muscle>()),
+            (crate::pendulum::Pendulum::GUID, fmi_export::xml::fingerprint::<crate::pendulum::Pendulum>()),
+            (crate::delay_pid::DelayPid::GUID, fmi_export::xml::fingerprint::<crate::delay_pid::DelayPid>()),
+            (crate::motor_disc_rig::MotorDiscRig::GUID, fmi_export::xml::fingerprint::<crate::motor_disc_rig::MotorDiscRig>()),
+        ];
+        for (i, (g, fp)) in guids.iter().enumerate() {
+            assert!(g.ends_with(&format!("{fp}}}")), "{g} vs {fp}");
+            for (h, _) in &guids[i + 1..] {
+                assert_ne!(g, h);
+            }
+        }
+        for (id, _, problems) in crate::all() {
+            assert!(problems.is_empty(), "{id}: {problems:?}");
+        }
+    }
+}

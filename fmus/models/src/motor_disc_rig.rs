@@ -236,7 +236,7 @@ impl MotorDiscRig {
 
 impl FmuModel for MotorDiscRig {
     const MODEL_IDENTIFIER: &'static str = "motor_disc_rig";
-    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-ce0000000005}";
+    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-996d99c847f2}";
     const DESCRIPTION: &'static str =
         "Motor-disc rig of Schmitt et al. 2013 (section 2.3, Fig. 1b): AE and PDE motors on one disc, SE spring, electromagnet, load motor, encoders, load cell, with its 1 kHz AE/PDE controller";
     const VARIABLES: &'static [VarDef] = VARIABLES;

@@ -352,7 +352,7 @@ impl Muscle {
 
 impl FmuModel for Muscle {
     const MODEL_IDENTIFIER: &'static str = "muscle";
-    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-3c0000000002}";
+    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-b38c7ac086bd}";
     const DESCRIPTION: &'static str =
         "Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013";
     const VARIABLES: &'static [VarDef] = VARIABLES;

@@ -157,7 +157,7 @@ impl Pendulum {
 
 impl FmuModel for Pendulum {
     const MODEL_IDENTIFIER: &'static str = "pendulum";
-    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-ce0000000004}";
+    const GUID: &'static str = "{6a1c3f0e-2b7d-4c55-9f0e-23cb4de1053d}";
     const DESCRIPTION: &'static str =
         "Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports";
     const VARIABLES: &'static [VarDef] = VARIABLES;
