@@ -8,8 +8,9 @@
 //! Input model (polynomial hold of the kinematics): l_MTC moves with the last set v_MTC and a_MTC
 //! from the value and time at which it was last set,
 //! l_MTC(t) = l_MTC,set + v_MTC,set (t - t_set) + a_MTC (t - t_set)^2 / 2 and
-//! v_MTC(t) = v_MTC,set + a_MTC (t - t_set); u is held. With the default a_MTC = 0 this is a first-order hold of l_MTC with v_MTC held. If only v_MTC (or only
-//! a_MTC) is set, l_MTC (and v_MTC) continue from their current extrapolated values. Connecting
+//! v_MTC(t) = v_MTC,set + a_MTC (t - t_set); u is held. With the default a_MTC = 0 this is a
+//! first-order hold of l_MTC with v_MTC held. If only v_MTC (or only a_MTC) is set, l_MTC (and
+//! v_MTC) continue from their current extrapolated values. Connecting
 //! the pendulum's `a_MTC_*` removes the O(h) lag of the serial damper force behind a held v_MTC
 //! (BENCHMARKS.md, issue 10: about 35x less coupling error at 1 ms in E5). The outputs at the
 //! end of a step are those at t + h for the inputs as last set, i.e. with l_MTC(t + h); a set of
