@@ -10,9 +10,10 @@
 //! successful getter.
 //!
 //! Forged states (payload edited, checksum recomputed: something only a deliberate forger
-//! produces) are decoded, checked, restored and read; they are exempt from the NaN and fmi2Fatal
-//! properties and are not stepped (see `reset_if_forged`), because the models trust their own
-//! serialized fields.
+//! produces) are decoded and checked (the layer's checks and the model's `check_restored`: its
+//! parameters, finite state variables, the rig's sample clock); an accepted one is restored, read
+//! and stepped like any other state, and must not panic or hang either. Only the NaN and Boolean
+//! value properties exempt them: the restored variable values are the forger's.
 //!
 //! Short run (CI): 20,000 calls per FMU. Long run:
 //!   HILL_FUZZ_CALLS=1000000 cargo test --release --test fuzz_c_api -- --nocapture
@@ -96,7 +97,7 @@ struct Fuzz {
     /// Per function: calls by returned status.
     per_fn: BTreeMap<String, [u64; 6]>,
     fatal: Vec<String>,
-    /// fmi2Fatal on instances that restored a forged state (tolerated, counted).
+    /// fmi2Fatal on instances that restored a forged state (counted apart; a failure like any other).
     forged_fatal: u64,
     silent_errors: Vec<String>,
     nan_outputs: Vec<String>,
@@ -213,8 +214,9 @@ impl Fuzz {
         if status == fmi2Fatal {
             if self.live[k].forged {
                 self.forged_fatal += 1;
-            } else if self.fatal.len() < 20 {
-                self.fatal.push(format!("{what}: {msgs:?}"));
+            }
+            if self.fatal.len() < 20 {
+                self.fatal.push(format!("{what}{}: {msgs:?}", if self.live[k].forged { " (after a forged state)" } else { "" }));
             }
             // After fmi2Fatal the instance is unusable: freed at the next operation.
             self.live[k].dead = true;
@@ -312,24 +314,7 @@ impl Fuzz {
     }
 
     /// Walk an instance forward along the ordinary life cycle (to reach the deep states often).
-    /// A forged state (edited payload with a fixed checksum) is decoded, checked and restored, and
-    /// its values read, but not stepped: the models trust their own serialized fields, and a
-    /// forged one can make a step panic (caught: fmi2Fatal) or, for the rig's sample clock, run
-    /// for a very long time. Such an instance is reset instead.
-    fn reset_if_forged(&mut self, k: usize) -> bool {
-        if !self.live[k].forged {
-            return false;
-        }
-        let s = unsafe { (self.live[k].inst.api().fmi2Reset)(self.live[k].inst.c) };
-        self.live[k].forged = false;
-        self.note("fmi2Reset(forged)", s, Some(k));
-        true
-    }
-
     fn advance(&mut self, k: usize) {
-        if self.reset_if_forged(k) {
-            return;
-        }
         let i = &self.live[k].inst;
         let api = *i.api();
         let c = i.c;
@@ -432,7 +417,6 @@ impl Fuzz {
                 }
                 38..=45 => self.set(k, op),
                 46..=55 => self.get(k, op),
-                56..=59 if self.reset_if_forged(k) => {}
                 56..=59 => {
                     let t = self.live[k].inst.last_successful_time().unwrap_or(0.0);
                     self.calls += 1;

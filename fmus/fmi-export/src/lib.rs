@@ -87,6 +87,14 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + 'static {
 
     /// Advance from `t` to `t + h` with the inputs in `v`, and write the outputs at `t + h`.
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, log: &mut dyn Log) -> Result<StepOutcome, ModelError>;
+
+    /// Check an internal state that fmi2DeSerializeFMUstate decoded. Serialized states come from
+    /// outside, so what a model trusts in the states it made itself (parameters validated at
+    /// initialization, finite state variables) is checked here; an `Err` refuses the state with
+    /// fmi2Error and the message. The default accepts every state.
+    fn check_restored(&self) -> Result<(), String> {
+        Ok(())
+    }
 }
 
 /// Emit all FMI 2.0 co-simulation functions of a cdylib for the model type `$m`.

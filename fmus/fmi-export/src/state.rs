@@ -128,6 +128,7 @@ impl<M: FmuModel> SnapshotData<M> {
         }
         let data: SnapshotData<M> = postcard::from_bytes(payload).map_err(|e| format!("cannot decode the state: {e}"))?;
         data.check()?;
+        data.model.check_restored().map_err(|e| format!("the serialized model state is not valid: {e}"))?;
         Ok(data)
     }
 

@@ -179,6 +179,15 @@ impl FmuModel for DelayPid {
         self.write_outputs(v)
     }
 
+    /// A restored state's parameters (the tau_max of the output clamp among them) and numbers.
+    fn check_restored(&self) -> Result<(), String> {
+        self.ctl.p.validate()?;
+        if !(self.time.is_finite() && self.ctl.s.integral.is_finite() && self.ctl.s.setpoint.is_finite()) {
+            return Err(format!("non-finite time {}, integral {} or setpoint {}", self.time, self.ctl.s.integral, self.ctl.s.setpoint));
+        }
+        Ok(())
+    }
+
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, _log: &mut dyn Log) -> Result<StepOutcome, ModelError> {
         // The step runs from the newest sample (the FMU's time, equal to t within the layer's
         // tolerance) to t + h, the time the layer takes as the new communication point.
@@ -204,6 +213,25 @@ mod tests {
 
     fn start() -> Values {
         Values::start(VARIABLES)
+    }
+
+    /// A restored state with a parameter no set could give (here a negative tau_max, which made
+    /// the output clamp panic) or a non-finite integral is refused; the model's own are accepted.
+    #[test]
+    fn restored_states_are_checked() -> Result<(), ModelError> {
+        let mut v = start();
+        let mut m = DelayPid::new();
+        assert_eq!(m.check_restored(), Ok(()));
+        m.initialize(&mut v, 0.0, &mut NoLog)?;
+        m.do_step(&mut v, 0.0, 1e-3, &mut NoLog)?;
+        assert_eq!(m.check_restored(), Ok(()));
+        let mut forged = m.clone();
+        forged.ctl.p.tau_max = -5.0;
+        assert!(forged.check_restored().is_err_and(|e| e.contains("tau_max = -5")));
+        let mut forged = m.clone();
+        forged.ctl.s.integral = f64::INFINITY;
+        assert!(forged.check_restored().is_err_and(|e| e.contains("integral")));
+        Ok(())
     }
 
     /// What the layer does for a master that sets the measurement at each communication point,

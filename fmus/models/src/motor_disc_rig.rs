@@ -256,6 +256,11 @@ impl FmuModel for MotorDiscRig {
         self.write_outputs(v)
     }
 
+    /// A restored state's parameters, times, plant state and sample clock.
+    fn check_restored(&self) -> Result<(), String> {
+        self.rig.check_consistent()
+    }
+
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, log: &mut dyn Log) -> Result<StepOutcome, ModelError> {
         // The step takes one controller sample per dt_sample: refuse a step that would need an
         // unbounded number of them (h = 1e300 s, dt_sample = 1e-300 s, or a time so large that

@@ -407,6 +407,19 @@ impl FmuModel for Muscle {
         self.write_outputs(v, &o, t, log)
     }
 
+    /// A restored state's parameters, l_CE and gamma, and the input hold.
+    fn check_restored(&self) -> Result<(), String> {
+        if let Some(m) = &self.m {
+            m.p.validate().map_err(|e| e.to_string())?;
+            m.check_valid_state().map_err(|e| e.to_string())?;
+        }
+        let h = &self.hold;
+        if ![h.seen_l, h.seen_v, h.seen_a, h.l_ref, h.v_ref, h.t_ref, self.u_prev, self.time].iter().all(|x| x.is_finite()) {
+            return Err("non-finite input hold, previous u or time".into());
+        }
+        Ok(())
+    }
+
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, log: &mut dyn Log) -> Result<StepOutcome, ModelError> {
         check_a_mtc(v)?;
         self.hold.update(v.real[L_MTC], v.real[V_MTC], v.real[A_MTC], self.time);

@@ -183,6 +183,16 @@ impl FmuModel for Pendulum {
         self.write_outputs(v, t)
     }
 
+    /// A restored state's parameters, angle, velocity and last inputs.
+    fn check_restored(&self) -> Result<(), String> {
+        self.plant.p.validate()?;
+        self.prev.validate()?;
+        if !(self.plant.s.theta.is_finite() && self.plant.s.omega.is_finite()) {
+            return Err(format!("non-finite theta {} or omega {}", self.plant.s.theta, self.plant.s.omega));
+        }
+        Ok(())
+    }
+
     fn do_step(&mut self, v: &mut Values, t: f64, h: f64, _log: &mut dyn Log) -> Result<StepOutcome, ModelError> {
         let u = inputs(v);
         let u0 = if v.boolean[INTERPOLATE_INPUTS] { self.prev } else { u };

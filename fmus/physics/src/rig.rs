@@ -584,6 +584,23 @@ impl Rig {
         Ok(())
     }
 
+    /// The invariants a rig keeps between steps, for a state that comes from outside (a
+    /// deserialized FMU state): valid parameters, finite times and plant state, and a sample clock
+    /// whose next sample lies in [t, t + dt_sample] (otherwise a step would first walk through every
+    /// sample between the clock and t).
+    pub fn check_consistent(&self) -> Result<(), String> {
+        self.p.validate()?;
+        if !(self.t.is_finite() && self.t0.is_finite() && self.y.iter().all(|x| x.is_finite())) {
+            return Err(format!("non-finite time {} / {} or plant state {:?}", self.t, self.t0, self.y));
+        }
+        let ts = self.next_sample_time();
+        let dt = self.p.dt_sample;
+        if !((ts >= self.t || same_time(ts, self.t)) && (ts <= self.t + dt || same_time(ts, self.t + dt))) {
+            return Err(format!("the next sample at t = {ts} s is not within one sample period {dt} s after t = {} s", self.t));
+        }
+        Ok(())
+    }
+
     /// Time of the next sample (s).
     pub fn next_sample_time(&self) -> f64 {
         self.t0 + self.k_next as f64 * self.p.dt_sample
@@ -694,6 +711,30 @@ mod tests {
             // Far tighter than required: the ideal rig is the CE itself.
             assert!(rel(s.v_ce, v_ref) < 1e-9, "F_ext {f_ext}: v {} vs {v_ref}", s.v_ce);
         }
+    }
+
+    /// The invariants hold along a run (steps ending on and between samples) and catch a state
+    /// whose clock or numbers a forger edited.
+    #[test]
+    fn consistency_check_holds_along_a_run_and_catches_edits() {
+        let p = RigParams::default_hardware();
+        let u = RigInputs { q: 1.0, f_ext: 4.0 };
+        let mut rig = Rig::new(p, 0.0, &u).unwrap_or_else(|e| panic!("{e}"));
+        let tol = Tolerance::default();
+        for h in [1e-3, 0.37e-3, 2.5e-3, 1e-3, 0.1] {
+            assert_eq!(rig.check_consistent(), Ok(()), "at t = {}", rig.t);
+            rig.step(&u, h, &tol).unwrap_or_else(|e| panic!("{e}"));
+        }
+        assert_eq!(rig.check_consistent(), Ok(()));
+        let mut late = rig.clone();
+        late.t += 10.0;
+        assert!(late.check_consistent().is_err_and(|e| e.contains("next sample")));
+        let mut nan = rig.clone();
+        nan.y[1] = f64::NAN;
+        assert!(nan.check_consistent().is_err_and(|e| e.contains("non-finite")));
+        let mut bad = rig.clone();
+        bad.p.r_disc = -1.0;
+        assert!(bad.check_consistent().is_err_and(|e| e.contains("r_disc")));
     }
 
     #[test]
