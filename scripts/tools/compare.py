@@ -69,7 +69,7 @@ def load(out):
 
 def cost_key(r):
     """Order of a grid from cheap to expensive (coarse to fine)."""
-    return -(r.get("step_s") or 0.0) if r.get("step_s") is not None else -r.get("accuracy", 0.0)
+    return -(r["step_s"] if r.get("step_s") is not None else r["accuracy"])
 
 
 def pick(runs, impl, case, how):

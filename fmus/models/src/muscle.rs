@@ -157,21 +157,17 @@ impl Hold {
         Self { seen_l: l, seen_v: v, seen_a: a, l_ref: l, v_ref: v, t_ref: t }
     }
 
+    /// The kinematics at `t` with stimulation `u`: [`MuscleInputs::advanced_accel`] from `t_ref`.
+    fn at(&self, u: f64, t: f64) -> MuscleInputs {
+        MuscleInputs { u, l_mtc: self.l_ref, v_mtc: self.v_ref }.advanced_accel(t - self.t_ref, self.seen_a)
+    }
+
     fn l_at(&self, t: f64) -> f64 {
-        let dt = t - self.t_ref;
-        if self.seen_a == 0.0 {
-            self.l_ref + self.v_ref * dt
-        } else {
-            self.l_ref + self.v_ref * dt + 0.5 * self.seen_a * dt * dt
-        }
+        self.at(0.0, t).l_mtc
     }
 
     fn v_at(&self, t: f64) -> f64 {
-        if self.seen_a == 0.0 {
-            self.v_ref
-        } else {
-            self.v_ref + self.seen_a * (t - self.t_ref)
-        }
+        self.at(0.0, t).v_mtc
     }
 
     /// Take the input variables at communication point `t`: a new l_MTC restarts the hold from
@@ -302,7 +298,7 @@ impl Muscle {
 
     /// The inputs valid at time `t` under the hold.
     fn inputs_at(&self, v: &Values, t: f64) -> MuscleInputs {
-        MuscleInputs { u: v.real[U], l_mtc: self.hold.l_at(t), v_mtc: self.hold.v_at(t) }
+        self.hold.at(v.real[U], t)
     }
 
     /// The checks of [`Muscle::outputs`] without the evaluation: valid inputs and state, and
