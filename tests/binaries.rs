@@ -233,6 +233,67 @@ fn darwin64_both_architectures_export_the_fmi2_functions_and_need_only_libsystem
     }
 }
 
+/// The elementary functions of a C math library. The physics takes them from the pure-Rust `libm`
+/// crate, linked into each binary, so that every platform computes the same bits (see
+/// tests/platform_runs.rs); a binary that imported one of these would compute with glibc's,
+/// msvcrt's or Apple's version instead.
+const C_MATH: [&str; 22] = [
+    "exp", "exp2", "expm1", "log", "log2", "log10", "log1p", "pow", "sin", "cos", "tan", "sinh",
+    "cosh", "tanh", "asin", "acos", "atan", "atan2", "cbrt", "hypot", "sincos", "fma",
+];
+
+/// The names of the symbols `obj` imports, without Mach-O's leading '_'.
+fn imported_names<'a>(obj: &impl Object<'a>) -> Vec<String> {
+    let names: Vec<String> = obj
+        .imports()
+        .unwrap()
+        .into_iter()
+        .map(|i| {
+            let n = match i.unwrap().name() {
+                NameOrOrdinal::Name(n) => String::from_utf8_lossy(n).into_owned(),
+                NameOrOrdinal::Ordinal(o) => format!("#{o}"),
+            };
+            n.strip_prefix('_').map(str::to_owned).unwrap_or(n)
+        })
+        .collect();
+    assert!(
+        !names.is_empty(),
+        "no imports at all: the reader found nothing"
+    );
+    names
+}
+
+#[test]
+fn no_binary_imports_an_elementary_function_of_the_c_library() {
+    let is_math = |n: &str| {
+        let base = n.split('@').next().unwrap_or(n);
+        C_MATH.contains(&base) || C_MATH.iter().any(|f| base == format!("{f}f"))
+    };
+    for id in fmus() {
+        let so = binary(id, "linux64", "so");
+        let mut found: Vec<(String, String)> = Vec::new();
+        let elf = ElfFile64::<Endianness>::parse(so.as_slice()).unwrap();
+        found.extend(
+            imported_names(&elf)
+                .into_iter()
+                .map(|n| ("linux64".into(), n)),
+        );
+        let dll = binary(id, "win64", "dll");
+        let pe = PeFile64::parse(dll.as_slice()).unwrap();
+        found.extend(imported_names(&pe).into_iter().map(|n| ("win64".into(), n)));
+        let dylib = binary(id, "darwin64", "dylib");
+        let fat = MachOFatFile32::parse(dylib.as_slice()).unwrap();
+        for arch in fat.arches() {
+            let macho =
+                MachOFile64::<Endianness>::parse(arch.data(dylib.as_slice()).unwrap()).unwrap();
+            let tag = format!("darwin64 {:?}", arch.architecture());
+            found.extend(imported_names(&macho).into_iter().map(|n| (tag.clone(), n)));
+        }
+        let math: Vec<_> = found.iter().filter(|(_, n)| is_math(n)).collect();
+        assert!(math.is_empty(), "{id} imports C math functions: {math:?}");
+    }
+}
+
 /// Every binary under 1 MB, every .fmu under 3 MB (10^6 bytes).
 #[test]
 fn binaries_and_fmus_are_small() {

@@ -10,23 +10,12 @@
 //! pendulum), `ce_clamp_release.json` (the contractile element, released at 3 s) and
 //! `rig_quick_release.json` (the motor_disc_rig).
 //!
-//! Bit identity holds where the code is plain IEEE arithmetic (+ - * / sqrt, the same instructions
-//! on both targets). It does not hold where the physics calls the C library's transcendental
-//! functions: Rust's f64 methods call glibc on Linux and msvcrt.dll on Windows (the win64 DLLs
-//! import exp and pow (muscle), pow and sin (pendulum), cos, log, pow and tanh (motor_disc_rig)
-//! from it). Sampled on 2e5 arguments each, glibc and Wine 8's msvcrt differ in the last bits for
-//! all of exp, ln, log2, pow, sin, cos, tanh, sinh and cosh (up to 9 ulp for sin), and a last-bit
-//! difference then travels through the integration. Measured under Wine 8: ce_clamp_release is
-//! bit-identical; in e5_pid_ramp 38 of 41 columns differ (the muscles' forces from the first
-//! step on, the pendulum and, through the delayed measurement, the controller), at most 1.8e-12
-//! relative to the column's magnitude (extensor.v_CE); in rig_quick_release 8 of 14 columns, at
-//! most 7.3e-13 (v_CE_true). Real Windows' msvcrt is Microsoft's, not Wine's, so it may differ
-//! again. With the physics' exp, powf, ln, log2, tanh, sinh, cosh, sin and cos routed through the
-//! pure-Rust `libm` crate (tried, not committed) all three runs were bit-identical win64 vs
-//! linux64, but the Linux results changed (libm differs from glibc in the last bits for 0.05 %
-//! (log2) to 10 % (exp, pow) of the sampled arguments): the E5 traces by up to 3e-12 relative,
-//! E3's "no disc friction" scatter row in its printed digits. [`TOLERANCE`] states what
-//! is accepted per run until the physics calls the same code on every platform.
+//! The two must be bit-identical: the code is plain IEEE arithmetic (+ - * / sqrt, the same
+//! instructions on both targets), and the physics' elementary functions (exp, pow, ln, sin, cos,
+//! tanh) come from the pure-Rust `libm` crate, the same code on every platform, not from the C
+//! library (glibc on Linux, msvcrt.dll on Windows, Apple's libm on macOS). Before that change,
+//! under Wine 8, e5_pid_ramp differed in 38 of 41 columns (at most 1.8e-12 relative) and
+//! rig_quick_release in 8 of 14 (7.3e-13), because glibc and msvcrt differ in the last bits.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 mod capi;
@@ -43,17 +32,6 @@ const RUNS: [(&str, &str, &str); 3] = [
     ("e5_pid_ramp", "e5_muscles.json", "PID | ramp"),
     ("ce_clamp_release", "ce_clamp_release.json", ""),
     ("rig_quick_release", "rig_quick_release.json", ""),
-];
-
-/// The largest accepted difference win64 vs linux64 per run, relative to the largest magnitude of
-/// the column (0 = bit-identical). Not 0 where the physics calls the C library's transcendental
-/// functions: 1e-10, about 50 times what was measured under Wine (see the module comment), to be
-/// tightened to 0 once the physics calls a pure-Rust libm.
-#[cfg_attr(not(windows), allow(dead_code))]
-const TOLERANCE: [(&str, f64); 3] = [
-    ("e5_pid_ramp", 1e-10),
-    ("ce_clamp_release", 0.0),
-    ("rig_quick_release", 1e-10),
 ];
 
 /// The recorded columns ("instance.variable") and one row of bit patterns per step (the first row
@@ -349,8 +327,7 @@ fn linux64_runs_are_written_and_repeat_bit_for_bit() {
     }
 }
 
-/// Built for Windows (under Wine): the win64 traces against the linux64 ones, bit for bit where
-/// [`TOLERANCE`] says 0, else within it.
+/// Built for Windows (under Wine): the win64 traces against the linux64 ones, bit for bit.
 #[cfg(windows)]
 #[test]
 fn win64_runs_match_linux64() {
@@ -367,9 +344,8 @@ fn win64_runs_match_linux64() {
         });
         let (report, worst) = compare(name, &linux, &trace);
         eprint!("{report}");
-        let tol = TOLERANCE.iter().find(|(r, _)| *r == name).unwrap().1;
-        if worst > tol {
-            failures.push(format!("{name}: {worst:.3e} > {tol:.0e}"));
+        if worst > 0.0 {
+            failures.push(format!("{name}: {worst:.3e} relative"));
         }
     }
     assert!(failures.is_empty(), "win64 differs: {failures:?}");

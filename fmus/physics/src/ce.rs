@@ -315,7 +315,7 @@ pub fn isometric_rise_time(law: &AePdeLaw, k_se: f64, q: f64, f_start: f64, f: f
     let fm = law.f_ae_max;
     law.d_pde_max / k_se
         * (-(1.0 - r) * (f - f_start) / fm
-            - ((1.0 - r) * fa / fm + r) * ((fa - f) / (fa - f_start)).ln())
+            - ((1.0 - r) * fa / fm + r) * libm::log((fa - f) / (fa - f_start)))
 }
 
 #[cfg(test)]

@@ -264,14 +264,14 @@ fn step_controller<const N: usize, const REUSE: bool>(
             let fac = if norm == 0.0 {
                 5.0
             } else {
-                (0.9 * norm.powf(-0.2)).clamp(0.2, 5.0)
+                (0.9 * libm::pow(norm, -0.2)).clamp(0.2, 5.0)
             };
             h = h_try * fac;
             if !last {
                 *h_guess = h;
             }
         } else {
-            h = h_try * (0.9 * norm.powf(-0.2)).clamp(0.1, 0.9);
+            h = h_try * (0.9 * libm::pow(norm, -0.2)).clamp(0.1, 0.9);
         }
     }
     Ok(steps)

@@ -80,7 +80,7 @@ impl Perturbation {
         match self {
             Self::None => 0.0,
             Self::Ramp => a * t.clamp(0.0, 1.0),
-            Self::Sine1Hz | Self::Sine01Hz => a * (self.omega() * t).sin(),
+            Self::Sine1Hz | Self::Sine01Hz => a * libm::sin(self.omega() * t),
         }
     }
 
@@ -97,7 +97,7 @@ impl Perturbation {
             }
             Self::Sine1Hz | Self::Sine01Hz => {
                 let w = self.omega();
-                a * w * (w * t).cos()
+                a * w * libm::cos(w * t)
             }
         }
     }
@@ -108,7 +108,7 @@ impl Perturbation {
             Self::None | Self::Ramp => 0.0,
             Self::Sine1Hz | Self::Sine01Hz => {
                 let w = self.omega();
-                -a * w * w * (w * t).sin()
+                -a * w * w * libm::sin(w * t)
             }
         }
     }
@@ -233,12 +233,12 @@ impl PendulumParams {
 
     /// theta'' = (m g h sin(theta) + tau_total) / J.
     pub fn angular_acceleration(&self, theta: f64, tau_total: f64) -> f64 {
-        (self.m * self.g * self.h_cog * theta.sin() + tau_total) / self.j
+        (self.m * self.g * self.h_cog * libm::sin(theta) + tau_total) / self.j
     }
 
     /// E = 0.5 J omega^2 + m g h cos(theta) (J): conserved without torque.
     pub fn energy(&self, theta: f64, omega: f64) -> f64 {
-        0.5 * self.j * omega * omega + self.m * self.g * self.h_cog * theta.cos()
+        0.5 * self.j * omega * omega + self.m * self.g * self.h_cog * libm::cos(theta)
     }
 }
 

@@ -9,8 +9,9 @@ use serde::{Deserialize, Serialize};
 /// x^nu for x >= 0, the power law of the element functions. Table 2's exponents are whole or
 /// half-whole (nu_CE = 4, nu_PEE = nu_SEE = 2.5, Hatze nu = 3): for those, x^nu is computed as
 /// x^n (repeated multiplication) times sqrt(x) for the half, which equals `powf` to within a few
-/// ulp and costs a fraction of it (libm's `pow` was half the run time of a muscle step). Other
-/// exponents go to `powf`.
+/// ulp and costs a fraction of it (`pow` was half the run time of a muscle step). Whole powers
+/// above 4 and other exponents go to `libm::pow` (not `powi`, which LLVM lowers to the C
+/// library's `pow` on Windows, so the bits would depend on the platform).
 #[inline]
 pub fn pow_nu(x: f64, nu: f64) -> f64 {
     let twice = 2.0 * nu;
@@ -27,7 +28,7 @@ pub fn pow_nu(x: f64, nu: f64) -> f64 {
                 let x2 = x * x;
                 x2 * x2
             }
-            n => x.powi(n),
+            n => libm::pow(x, f64::from(n)),
         };
         if t % 2 == 0 {
             whole
@@ -35,7 +36,7 @@ pub fn pow_nu(x: f64, nu: f64) -> f64 {
             whole * x.sqrt()
         }
     } else {
-        x.powf(nu)
+        libm::pow(x, nu)
     }
 }
 
@@ -44,9 +45,9 @@ pub fn pow_nu(x: f64, nu: f64) -> f64 {
 pub fn f_isom(p: &ValidParams, l_ce: f64) -> f64 {
     let x = l_ce / p.l_ce_opt - 1.0;
     if l_ce >= p.l_ce_opt {
-        (-pow_nu((x / p.dw_des).abs(), p.nu_des)).exp()
+        libm::exp(-pow_nu((x / p.dw_des).abs(), p.nu_des))
     } else {
-        (-pow_nu((x / p.dw_asc).abs(), p.nu_asc)).exp()
+        libm::exp(-pow_nu((x / p.dw_asc).abs(), p.nu_asc))
     }
 }
 

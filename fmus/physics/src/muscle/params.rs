@@ -192,10 +192,10 @@ impl ValidParams {
             p,
             l_pee0: p.l_pee0_rel * p.l_ce_opt,
             k_pee: p.f_pee * p.f_max
-                / (p.l_ce_opt * (p.dw_des + 1.0 - p.l_pee0_rel)).powf(p.nu_pee),
+                / libm::pow(p.l_ce_opt * (p.dw_des + 1.0 - p.l_pee0_rel), p.nu_pee),
             l_nll: (1.0 + p.du_see_nll) * p.l_see0,
             nu_see,
-            k_see_nl: p.df_see0 / (p.du_see_nll * p.l_see0).powf(nu_see),
+            k_see_nl: p.df_see0 / libm::pow(p.du_see_nll * p.l_see0, nu_see),
             k_see_l: p.df_see0 / (p.du_see_l * p.l_see0),
             d_se_max: p.d_se * p.f_max * p.a_rel0 / (p.l_ce_opt * p.b_rel0),
             l_ce_max: p.hatze_k * p.l_ce_opt,

@@ -314,7 +314,7 @@ impl Rig {
         };
         let f_motor = (1.0 + self.draw.torque_gain) * self.s.f_cmd;
         let ff = self.draw.friction_factor;
-        let friction = ff * (p.b_disc * y[1] + p.f_coulomb * (y[1] / p.v_coulomb).tanh());
+        let friction = ff * (p.b_disc * y[1] + p.f_coulomb * libm::tanh(y[1] / p.v_coulomb));
         d[0] = y[1];
         d[1] = (f_se - f_motor - friction) / p.m_disc();
         if !self.released {

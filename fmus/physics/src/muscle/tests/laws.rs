@@ -298,9 +298,10 @@ fn hatze_activation() {
     assert_eq!(gamma_dot(&p, 1.0, 0.25), 11.3 * 0.75);
 }
 
-/// pow_nu equals powf to within (4 + nu) ulp for the exponents of the fast path (Table 2's
-/// 2.5, 3 and 4 among them; powi's repeated squaring loses about an ulp per multiplication),
-/// and is powf itself for any other exponent.
+/// pow_nu equals the C library's powf (glibc, an independent implementation) to within
+/// (4 + nu) ulp for the exponents of the fast path (Table 2's 2.5, 3 and 4 among them; repeated
+/// multiplication loses about an ulp per multiplication) and for whole exponents above 4, and is
+/// `libm::pow` itself for any other exponent.
 #[test]
 fn pow_nu_matches_powf() {
     for nu in [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 5.5, 16.0] {
@@ -315,6 +316,10 @@ fn pow_nu_matches_powf() {
     }
     for nu in [0.3, 2.25, 16.5, 40.0, -1.0, f64::NAN] {
         let x = 0.731_f64;
-        assert_eq!(pow_nu(x, nu).to_bits(), x.powf(nu).to_bits(), "nu = {nu}");
+        assert_eq!(
+            pow_nu(x, nu).to_bits(),
+            libm::pow(x, nu).to_bits(),
+            "nu = {nu}"
+        );
     }
 }
