@@ -247,7 +247,6 @@ fn imported_names<'a>(obj: &impl Object<'a>) -> Vec<String> {
     let names: Vec<String> = obj
         .imports()
         .unwrap()
-        .into_iter()
         .map(|i| {
             let n = match i.unwrap().name() {
                 NameOrOrdinal::Name(n) => String::from_utf8_lossy(n).into_owned(),
