@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of contractile_element by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="contractile_element" guid="{6a1c3f0e-2b7d-4c55-9f0e-72e4eab99a29}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="contractile_element" guid="{6a1c3f0e-2b7d-4c55-9f0e-f0f6fb4065f6}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -58,9 +58,9 @@
     <!-- 18 -->
     <ScalarVariable name="m_load" valueReference="17" description="Mass moved with the CE end after release (0 = massless end; spring mode)" causality="parameter" variability="fixed" initial="exact"><Real unit="kg" min="0" start="0"/></ScalarVariable>
     <!-- 19 -->
-    <ScalarVariable name="se_mode" valueReference="0" description="Serial element: 0 = kinematic gearing kappa_v (theory), 1 = linear spring k_SE (hardware)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="1" start="1"/></ScalarVariable>
+    <ScalarVariable name="se_mode" valueReference="18" description="Serial element: 0 = kinematic gearing kappa_v (theory), 1 = linear spring k_SE (hardware)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="1" start="1"/></ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="clamped" valueReference="0" description="true: the CE end is held by the electromagnet (isometric); false: released, loaded by F_ext" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="clamped" valueReference="19" description="true: the CE end is held by the electromagnet (isometric); false: released, loaded by F_ext" causality="input" variability="discrete"><Boolean start="false"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of delay_pid by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="delay_pid" guid="{6a1c3f0e-2b7d-4c55-9f0e-c6ec576f2f84}" description="Transport delay and none/P/PID controller with torque and antagonistic stimulation outputs (Schmitt et al. 2013, section 2.5)" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="delay_pid" guid="{6a1c3f0e-2b7d-4c55-9f0e-c861d3bee57a}" description="Transport delay and none/P/PID controller with torque and antagonistic stimulation outputs (Schmitt et al. 2013, section 2.5)" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="delay_pid" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -55,11 +55,11 @@
     <!-- 17 -->
     <ScalarVariable name="tau_max" valueReference="16" description="Limit of the torque command, &gt; 0 (default: none)" causality="parameter" variability="fixed" initial="exact"><Real unit="N.m" min="0" start="1.7976931348623157e308"/></ScalarVariable>
     <!-- 18 -->
-    <ScalarVariable name="controller" valueReference="0" description="Controller: 0 none (tau = 0, both stimulations u0), 1 P, 2 PID" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="2" start="2"/></ScalarVariable>
+    <ScalarVariable name="controller" valueReference="17" description="Controller: 0 none (tau = 0, both stimulations u0), 1 P, 2 PID" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="2" start="2"/></ScalarVariable>
     <!-- 19 -->
-    <ScalarVariable name="anti_windup" valueReference="1" description="Conditional integration stops while saturated: 0 off, 1 stimulation pair (|c| &gt;= max(u0, 1 - u0)), 2 torque (|control| &gt;= tau_max)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="2" start="1"/></ScalarVariable>
+    <ScalarVariable name="anti_windup" valueReference="18" description="Conditional integration stops while saturated: 0 off, 1 stimulation pair (|c| &gt;= max(u0, 1 - u0)), 2 torque (|control| &gt;= tau_max)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="2" start="1"/></ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="history_capacity" valueReference="2" description="Samples the delay line can hold (needs about delay / step + 3; checked at initialization for 1 ms steps)" causality="parameter" variability="fixed" initial="exact"><Integer min="3" max="4194304" start="65536"/></ScalarVariable>
+    <ScalarVariable name="history_capacity" valueReference="19" description="Samples the delay line can hold (needs about delay / step + 3; checked at initialization for 1 ms steps)" causality="parameter" variability="fixed" initial="exact"><Integer min="3" max="4194304" start="65536"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

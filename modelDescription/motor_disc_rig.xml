@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of motor_disc_rig by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="motor_disc_rig" guid="{6a1c3f0e-2b7d-4c55-9f0e-97d3aa443588}" description="Motor-disc rig of Schmitt et al. 2013 (section 2.3, Fig. 1b): AE and PDE motors on one disc, SE spring, electromagnet, load motor, encoders, load cell, with its 1 kHz AE/PDE controller" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="motor_disc_rig" guid="{6a1c3f0e-2b7d-4c55-9f0e-7b08b775acf0}" description="Motor-disc rig of Schmitt et al. 2013 (section 2.3, Fig. 1b): AE and PDE motors on one disc, SE spring, electromagnet, load motor, encoders, load cell, with its 1 kHz AE/PDE controller" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="motor_disc_rig" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -103,23 +103,23 @@
     <!-- 39 -->
     <ScalarVariable name="t_QR" valueReference="38" description="Release time of the electromagnet (paper: 3 s); must not lie before the start time" causality="parameter" variability="fixed" initial="exact"><Real unit="s" start="3"/></ScalarVariable>
     <!-- 40 -->
-    <ScalarVariable name="encoder_ppr" valueReference="0" description="Encoder pulses per revolution (paper: 5000); 0 = no quantization" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="1000000" start="5000"/></ScalarVariable>
+    <ScalarVariable name="encoder_ppr" valueReference="39" description="Encoder pulses per revolution (paper: 5000); 0 = no quantization" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="1000000" start="5000"/></ScalarVariable>
     <!-- 41 -->
-    <ScalarVariable name="quadrature" valueReference="1" description="Quadrature decoding factor (counts per pulse: 1, 2 or 4)" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="4" start="4"/></ScalarVariable>
+    <ScalarVariable name="quadrature" valueReference="40" description="Quadrature decoding factor (counts per pulse: 1, 2 or 4)" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="4" start="4"/></ScalarVariable>
     <!-- 42 -->
-    <ScalarVariable name="n_diff_ctrl" valueReference="2" description="The controller's v_AE: backward difference of y1 over this many samples" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="1000" start="2"/></ScalarVariable>
+    <ScalarVariable name="n_diff_ctrl" valueReference="41" description="The controller's v_AE: backward difference of y1 over this many samples" causality="parameter" variability="fixed" initial="exact"><Integer min="1" max="1000" start="2"/></ScalarVariable>
     <!-- 43 -->
-    <ScalarVariable name="n_slope" valueReference="3" description="Samples in the least-squares slope that gives the reported v_CE and v_AE" causality="parameter" variability="fixed" initial="exact"><Integer min="2" max="100000" start="20"/></ScalarVariable>
+    <ScalarVariable name="n_slope" valueReference="42" description="Samples in the least-squares slope that gives the reported v_CE and v_AE" causality="parameter" variability="fixed" initial="exact"><Integer min="2" max="100000" start="20"/></ScalarVariable>
     <!-- 44 -->
-    <ScalarVariable name="seed" valueReference="4" description="Seed of the trial-to-trial variation and of the load-cell noise (SplitMix64)" causality="parameter" variability="fixed" initial="exact"><Integer min="-2147483648" max="2147483647" start="1"/></ScalarVariable>
+    <ScalarVariable name="seed" valueReference="43" description="Seed of the trial-to-trial variation and of the load-cell noise (SplitMix64)" causality="parameter" variability="fixed" initial="exact"><Integer min="-2147483648" max="2147483647" start="1"/></ScalarVariable>
     <!-- 45 -->
-    <ScalarVariable name="saturated_samples" valueReference="5" description="Number of samples so far at which a torque command was limited to T_max" causality="output" variability="discrete" initial="calculated"><Integer min="0" max="2147483647"/></ScalarVariable>
+    <ScalarVariable name="saturated_samples" valueReference="44" description="Number of samples so far at which a torque command was limited to T_max" causality="output" variability="discrete" initial="calculated"><Integer min="0" max="2147483647"/></ScalarVariable>
     <!-- 46 -->
-    <ScalarVariable name="ideal" valueReference="0" description="Theory check: no inertia, massless end, no friction, no quantization, no noise, no variation" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="ideal" valueReference="45" description="Theory check: no inertia, massless end, no friction, no quantization, no noise, no variation" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
     <!-- 47 -->
-    <ScalarVariable name="saturated" valueReference="1" description="A torque command was limited to T_max at the last sample" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
+    <ScalarVariable name="saturated" valueReference="46" description="A torque command was limited to T_max at the last sample" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
     <!-- 48 -->
-    <ScalarVariable name="released" valueReference="2" description="The electromagnet has released the CE end" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
+    <ScalarVariable name="released" valueReference="47" description="The electromagnet has released the CE end" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

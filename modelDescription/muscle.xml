@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="muscle" guid="{6a1c3f0e-2b7d-4c55-9f0e-c629ceddd5d1}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="muscle" guid="{6a1c3f0e-2b7d-4c55-9f0e-f97624225dcb}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -111,13 +111,13 @@
     <!-- 44 -->
     <ScalarVariable name="gamma_start" valueReference="43" description="Activation state gamma at the start time (with init_equilibrium the static equilibrium is solved at it), unless gamma_start_is_u; default 0.01, a resting muscle" causality="parameter" variability="fixed" initial="exact"><Real unit="1" min="0" max="1" start="0.01"/></ScalarVariable>
     <!-- 45 -->
-    <ScalarVariable name="numerical_events" valueReference="0" description="Numerical events so far (negative discriminant, degenerate or branch-mismatch v_CE solutions); each step that meets one returns fmi2Warning" causality="output" variability="discrete" initial="calculated"><Integer min="0" max="2147483647"/></ScalarVariable>
+    <ScalarVariable name="numerical_events" valueReference="44" description="Numerical events so far (negative discriminant, degenerate or branch-mismatch v_CE solutions); each step that meets one returns a warning status" causality="output" variability="discrete" initial="calculated"><Integer min="0" max="2147483647"/></ScalarVariable>
     <!-- 46 -->
-    <ScalarVariable name="init_equilibrium" valueReference="0" description="true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and gamma (gamma_start, or u with gamma_start_is_u); false: l_CE = l_CE_start" causality="parameter" variability="fixed" initial="exact"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="init_equilibrium" valueReference="45" description="true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and gamma (gamma_start, or u with gamma_start_is_u); false: l_CE = l_CE_start" causality="parameter" variability="fixed" initial="exact"><Boolean start="true"/></ScalarVariable>
     <!-- 47 -->
-    <ScalarVariable name="interpolate_u" valueReference="1" description="false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="interpolate_u" valueReference="46" description="false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
     <!-- 48 -->
-    <ScalarVariable name="gamma_start_is_u" valueReference="2" description="true: gamma starts at the input u at initialization instead of gamma_start (a muscle in equilibrium with its stimulation; the experiments use it)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="gamma_start_is_u" valueReference="47" description="true: gamma starts at the input u at initialization instead of gamma_start (a muscle in equilibrium with its stimulation; the experiments use it)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="pendulum" guid="{6a1c3f0e-2b7d-4c55-9f0e-d998d8b75754}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="pendulum" guid="{6a1c3f0e-2b7d-4c55-9f0e-5069f1f2b94e}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -70,11 +70,11 @@
     <!-- 23 -->
     <ScalarVariable name="a_MTC_extensor" valueReference="22" description="Extensor MTC acceleration r_moment beta'' now (see a_MTC_flexor)" causality="output" variability="continuous" initial="calculated"><Real unit="m/s2"/></ScalarVariable>
     <!-- 24 -->
-    <ScalarVariable name="perturbation" valueReference="0" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="3" start="0"/></ScalarVariable>
+    <ScalarVariable name="perturbation" valueReference="23" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact"><Integer min="0" max="3" start="0"/></ScalarVariable>
     <!-- 25 -->
-    <ScalarVariable name="toppled" valueReference="0" description="|theta| &gt; topple_angle (latched); the step that sets it returns fmi2Discard with fmi2Terminated" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
+    <ScalarVariable name="toppled" valueReference="24" description="|theta| &gt; topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
     <!-- 26 -->
-    <ScalarVariable name="interpolate_inputs" valueReference="1" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="interpolate_inputs" valueReference="25" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>

@@ -4,7 +4,8 @@
 Usage:
     python3 scripts/check_fmus.py [--venv DIR] [--allow-warnings] [--no-extra] [FMU ...]
 
-Without FMU arguments every target/fmu/*.fmu of the repository is checked.
+Without FMU arguments every target/fmu/*.fmu and target/fmu/fmi3/*.fmu (FMI 3.0) of
+the repository is checked.
 For each FMU it runs, as subprocesses from the virtualenv (default: <repo>/.venv,
 or $FMU_CHECK_VENV; see requirements.txt):
 
@@ -174,16 +175,29 @@ def check_extra(fmu: Path) -> Result:
     except ET.ParseError as e:
         res.problems.append(f"modelDescription.xml is not well-formed: {e}")
         return res
-    if root.get("fmiVersion") != "2.0":
-        res.problems.append(f'fmiVersion="{root.get("fmiVersion")}", expected "2.0"')
+    # The FMI 3.0 FMUs are target/fmu/fmi3/<id>.fmu, with the FMI 3.0 platform tuples.
+    v3 = fmu.parent.name == "fmi3"
+    expected = "3.0" if v3 else "2.0"
+    if root.get("fmiVersion") != expected:
+        res.problems.append(f'fmiVersion="{root.get("fmiVersion")}", expected "{expected}"')
     cs = root.find("CoSimulation")
     if cs is None:
         res.problems.append("no <CoSimulation> element")
     else:
         mid = cs.get("modelIdentifier", "")
-        so = f"binaries/linux64/{mid}.so"
-        if so not in names:
-            res.problems.append(f"missing {so}")
+        folders = (["x86_64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin"]
+                   if v3 else ["linux64"])
+        for folder in folders:
+            ext = {"x86_64-windows": "dll", "x86_64-darwin": "dylib",
+                   "aarch64-darwin": "dylib"}.get(folder, "so")
+            so = f"binaries/{folder}/{mid}.{ext}"
+            if so not in names and (v3 or folder == "linux64"):
+                res.problems.append(f"missing {so}")
+    if v3:
+        mv = root.find("ModelVariables")
+        vrs = [v.get("valueReference") for v in (list(mv) if mv is not None else [])]
+        if len(vrs) != len(set(vrs)):
+            res.problems.append("value references are not unique (FMI 3.0 requires it)")
     for sv in root.iter("ScalarVariable"):
         for a in RUST_FMI_REJECTS[("ScalarVariable", "attr")] & set(sv.attrib):
             res.problems.append(f'variable "{sv.get("name")}": attribute {a} is rejected by the '
@@ -207,7 +221,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--no-extra", action="store_true", help="skip the structural checks")
     args = ap.parse_args(argv)
 
-    fmus = args.fmus or sorted((REPO / "target" / "fmu").glob("*.fmu"))
+    fmus = args.fmus or (sorted((REPO / "target" / "fmu").glob("*.fmu"))
+                         + sorted((REPO / "target" / "fmu" / "fmi3").glob("*.fmu")))
     if not fmus:
         print(f"check_fmus: no FMU found (looked in {REPO / 'target' / 'fmu'})", file=sys.stderr)
         return 1

@@ -205,15 +205,24 @@ impl Fuzz {
         *self.rng.pick(&[0, 1, 0, 1, 0, 1, 2, -1, i32::MIN])
     }
 
-    /// Value references of type `ty`: mostly valid ones, sometimes out of range.
+    /// Value references of type `ty`: mostly valid ones, sometimes one of another type (value
+    /// references are unique across types), one past the last, or random.
     fn vrs(&mut self, ty: Ty, n: usize) -> Vec<u32> {
-        let count = *self.fmu.count.get(&ty).unwrap_or(&0);
+        let all = self.fmu.vars.len() as u32;
+        let of_ty: Vec<u32> = self
+            .fmu
+            .vars
+            .iter()
+            .filter(|v| v.ty == ty)
+            .map(|v| v.vr)
+            .collect();
         (0..n)
             .map(|_| match self.rng.below(12) {
-                0 => count,
+                0 => all,
                 1 => u32::MAX,
                 2 => self.rng.next_u64() as u32,
-                _ if count > 0 => self.rng.below(count as usize) as u32,
+                3 => self.rng.below(all as usize) as u32,
+                _ if !of_ty.is_empty() => *self.rng.pick(&of_ty),
                 _ => 0,
             })
             .collect()

@@ -3,7 +3,8 @@
 //! file differs instead), build every FMU's binaries for the platforms (default: all three, see
 //! [`platforms`]) and write `target/fmu/<id>.fmu`. Every binary is built before any FMU is
 //! written, and each FMU is written to a temporary file and renamed, so a failure leaves no
-//! partial FMU. The archives are reproducible: fixed entry order and timestamps, and the
+//! partial FMU. It also writes the FMI 3.0 FMU `target/fmu/fmi3/<id>.fmu` of every model (the
+//! same binaries, FMI 3.0 platform folders, `modelDescription/fmi3/<id>.xml`). The archives are reproducible: fixed entry order and timestamps, and the
 //! `generationDateAndTime` of the packaged modelDescription is the time of the commit.
 //!
 //! `cargo xtask model-descriptions [--check]`: only (re)write or check the XML files.
@@ -33,28 +34,36 @@ fn target_dir() -> PathBuf {
         .unwrap_or_else(|| root().join("target"))
 }
 
-/// Compare (or write) the committed modelDescription files with the generated ones.
+/// Compare (or write) the committed modelDescription files with the generated ones: FMI 2.0 in
+/// `modelDescription/<id>.xml`, FMI 3.0 in `modelDescription/fmi3/<id>.xml`.
 fn model_descriptions(update: bool) -> Result<()> {
     let dir = root().join("modelDescription");
-    std::fs::create_dir_all(&dir)?;
+    std::fs::create_dir_all(dir.join("fmi3"))?;
     let mut stale = Vec::new();
     for m in hill_fmus::MODELS {
-        let (id, xml, problems) = (m.id, (m.model_description)(), (m.problems)());
+        let (id, problems) = (m.id, (m.problems)());
         if !problems.is_empty() {
             bail!(
                 "variable table of {id} has problems:\n  {}",
                 problems.join("\n  ")
             );
         }
-        let path = dir.join(format!("{id}.xml"));
-        let current = std::fs::read_to_string(&path).unwrap_or_default();
-        if current != xml {
-            if update {
-                std::fs::write(&path, &xml)
-                    .with_context(|| format!("writing {}", path.display()))?;
-                eprintln!("wrote {}", path.display());
-            } else {
-                stale.push(path.display().to_string());
+        for (path, xml) in [
+            (dir.join(format!("{id}.xml")), (m.model_description)()),
+            (
+                dir.join("fmi3").join(format!("{id}.xml")),
+                (m.model_description3)(),
+            ),
+        ] {
+            let current = std::fs::read_to_string(&path).unwrap_or_default();
+            if current != xml {
+                if update {
+                    std::fs::write(&path, &xml)
+                        .with_context(|| format!("writing {}", path.display()))?;
+                    eprintln!("wrote {}", path.display());
+                } else {
+                    stale.push(path.display().to_string());
+                }
             }
         }
     }
@@ -89,11 +98,11 @@ fn package(update: bool, platforms: &[platforms::Platform]) -> Result<()> {
     }
     let stamp = archive::generation_time(&root);
     let out_dir = target.join("fmu");
-    std::fs::create_dir_all(&out_dir)?;
+    std::fs::create_dir_all(out_dir.join("fmi3"))?;
     let license = docs::license_txt(&root)?;
     for (k, (id, xml)) in fmus.iter().enumerate() {
-        let index = docs::index_html(&root, id, xml, &default_run_svg(&hill_fmus::MODELS[k])?)?;
-        let documentation = [("index.html", index), ("LICENSE.txt", license.clone())];
+        let m = &hill_fmus::MODELS[k];
+        let index = docs::index_html(&root, id, xml, &default_run_svg(m)?)?;
         let files: Vec<(String, &[u8])> = binaries
             .iter()
             .map(|(p, bins)| {
@@ -104,7 +113,32 @@ fn package(update: bool, platforms: &[platforms::Platform]) -> Result<()> {
             })
             .collect();
         let dest = out_dir.join(format!("{id}.fmu"));
+        let documentation = [
+            ("index.html", index.clone()),
+            ("LICENSE.txt", license.clone()),
+        ];
         archive::write_fmu(&dest, id, xml, stamp.as_deref(), &files, &documentation)?;
+        println!("{}", dest.display());
+
+        // The FMI 3.0 FMU: the same binaries (they export both versions' functions), in the
+        // FMI 3.0 platform folders, with the FMI 3.0 modelDescription.
+        let mut thin = Vec::new();
+        for p in platforms {
+            for (tuple, path) in platforms::thin(&target, *p, id) {
+                let bytes =
+                    std::fs::read(&path).with_context(|| format!("reading {}", path.display()))?;
+                thin.push((format!("binaries/{tuple}/{id}.{}", p.ext), bytes));
+            }
+        }
+        let files: Vec<(String, &[u8])> = thin
+            .iter()
+            .map(|(n, b)| (n.clone(), b.as_slice()))
+            .collect();
+        let index3 = index.replace("FMI 2.0 co-simulation FMU", "FMI 3.0 co-simulation FMU");
+        let documentation = [("index.html", index3), ("LICENSE.txt", license.clone())];
+        let dest = out_dir.join("fmi3").join(format!("{id}.fmu"));
+        let xml3 = (m.model_description3)();
+        archive::write_fmu(&dest, id, &xml3, stamp.as_deref(), &files, &documentation)?;
         println!("{}", dest.display());
     }
     Ok(())

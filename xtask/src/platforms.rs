@@ -35,6 +35,10 @@ pub struct Platform {
     prefix: &'static str,
     /// The file extension of the shared library.
     pub ext: &'static str,
+    /// The FMI 3.0 platform tuples (the folders under `binaries/` of the FMI 3.0 FMUs), one per
+    /// entry of `target_dirs`: FMI 3.0 has no universal folder, so darwin64 ships its two thin
+    /// dylibs (the slices of the FMI 2.0 universal file) in two folders.
+    pub fmi3: &'static [&'static str],
 }
 
 pub const ALL: [Platform; 3] = [
@@ -46,6 +50,7 @@ pub const ALL: [Platform; 3] = [
         rust_targets: &["x86_64-unknown-linux-gnu"],
         prefix: "lib",
         ext: "so",
+        fmi3: &["x86_64-linux"],
     },
     Platform {
         name: "win64",
@@ -55,6 +60,7 @@ pub const ALL: [Platform; 3] = [
         rust_targets: &["x86_64-pc-windows-gnu"],
         prefix: "",
         ext: "dll",
+        fmi3: &["x86_64-windows"],
     },
     Platform {
         name: "darwin64",
@@ -64,6 +70,7 @@ pub const ALL: [Platform; 3] = [
         rust_targets: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
         prefix: "lib",
         ext: "dylib",
+        fmi3: &["x86_64-darwin", "aarch64-darwin"],
     },
 ];
 
@@ -202,6 +209,18 @@ fn rustflags(root: &Path, platform: Platform) -> String {
         flags.push_str("\u{1f}-Clink-arg=-Wl,--no-insert-timestamp");
     }
     flags
+}
+
+/// The thin binaries of `id` that [`build`] made for `platform`, with their FMI 3.0 platform
+/// tuples: for darwin64 the two slices it merged.
+pub fn thin(target: &Path, platform: Platform, id: &str) -> Vec<(&'static str, PathBuf)> {
+    let file = format!("{}{id}.{}", platform.prefix, platform.ext);
+    platform
+        .target_dirs
+        .iter()
+        .zip(platform.fmi3)
+        .map(|(dir, tuple)| (*tuple, target.join(dir).join("dist").join(&file)))
+        .collect()
 }
 
 /// Build the cdylibs `ids` for `platform`; returns the path of each binary, in the order of `ids`

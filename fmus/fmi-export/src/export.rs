@@ -9,6 +9,7 @@
 #[macro_export]
 macro_rules! export_fmu {
     ($m:ty) => {
+        $crate::export_fmu3!($m);
         #[allow(non_snake_case, non_upper_case_globals, clippy::missing_safety_doc)]
         #[deny(unsafe_op_in_unsafe_fn)]
         mod __fmi2_exports {

@@ -1,9 +1,8 @@
-//! One FMU instance: its logger, its variable index, its [`RunState`] and the FMU states it handed
+//! One FMU instance: its logger, its [`RunState`] and the FMU states it handed
 //! out.
 
 use crate::log::Core;
 use crate::state::RunState;
-use crate::vars::Index;
 use crate::FmuModel;
 
 /// Magic number at the start of every instance, to refuse pointers that are not ours.
@@ -27,7 +26,6 @@ pub fn instance_magic<M: FmuModel>() -> u64 {
 pub struct Instance<M: FmuModel> {
     pub magic: u64,
     pub core: Core,
-    pub index: Index,
     pub run: RunState<M>,
     /// FMU states handed out by this instance. An fmi2FMUstate is the address of one of these
     /// boxes; it is only ever compared with them, never dereferenced, so a foreign or freed
@@ -40,7 +38,6 @@ impl<M: FmuModel> Instance<M> {
         Self {
             magic: instance_magic::<M>(),
             core,
-            index: Index::new(M::VARIABLES),
             run: RunState::new(),
             snapshots: Vec::new(),
         }

@@ -28,16 +28,21 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 
 pub mod api;
+pub mod api3;
 pub mod default_run;
 mod export;
+mod export3;
 pub mod ffi;
+pub mod ffi3;
 mod instance;
 mod log;
 pub mod machine;
+pub mod machine3;
 mod state;
 pub mod structure;
 pub mod vars;
 pub mod xml;
+pub mod xml3;
 
 pub use log::{Category, Log, NullLog};
 pub use state::RunState;
@@ -138,6 +143,10 @@ pub struct ModelInfo {
     pub guid: fn() -> &'static str,
     /// The modelDescription.xml ([`xml::model_description`]).
     pub model_description: fn() -> String,
+    /// The FMI 3.0 instantiationToken ([`xml3::token`]).
+    pub token3: fn() -> &'static str,
+    /// The FMI 3.0 modelDescription.xml ([`xml3::model_description`]).
+    pub model_description3: fn() -> String,
     /// The problems of its variable table ([`xml::problems`]); empty for a valid table.
     pub problems: fn() -> Vec<String>,
     /// The default experiment run in-process ([`default_run::run`]).
@@ -150,6 +159,8 @@ impl ModelInfo {
             id: M::MODEL_IDENTIFIER,
             guid: xml::guid::<M>,
             model_description: xml::model_description::<M>,
+            token3: xml3::token::<M>,
+            model_description3: xml3::model_description::<M>,
             problems: xml::problems::<M>,
             default_run: default_run::run::<M>,
         }

@@ -88,11 +88,18 @@ impl Log for NullLog {
     }
 }
 
+/// The importer's logger, of the FMI version the instance was made with.
+#[derive(Clone, Copy)]
+enum Logger {
+    V2(fmi2CallbackLogger),
+    V3(crate::ffi3::fmi3LogMessageCallback),
+}
+
 /// The logging part of an instance, split from the model so that models can log while mutably
 /// borrowed.
 pub struct Core {
     pub name: CString,
-    logger: fmi2CallbackLogger,
+    logger: Logger,
     env: fmi2ComponentEnvironment,
     pub logging_on: bool,
     categories: u32,
@@ -109,11 +116,24 @@ impl Core {
     ) -> Self {
         Self {
             name,
-            logger,
+            logger: Logger::V2(logger),
             env,
             logging_on,
             categories: u32::MAX,
             worst: fmi2OK,
+        }
+    }
+
+    /// The logging part of an FMI 3.0 instance (fmi3InstantiateCoSimulation).
+    pub fn new3(
+        name: CString,
+        logger: crate::ffi3::fmi3LogMessageCallback,
+        env: crate::ffi3::fmi3InstanceEnvironment,
+        logging_on: bool,
+    ) -> Self {
+        Self {
+            logger: Logger::V3(logger),
+            ..Self::new(name, None, env, logging_on)
         }
     }
 
@@ -154,23 +174,40 @@ impl Log for Core {
         if !forced && !self.enabled(category) {
             return;
         }
-        let Some(logger) = self.logger else { return };
-        // The message argument is a printf format (FMI 2.0, 2.1.5): a literal '%' is doubled.
-        let text = message.replace('\0', " ").replace('%', "%%");
-        let (Ok(cat), Ok(msg)) = (CString::new(category.name()), CString::new(text)) else {
-            return;
-        };
-        // SAFETY: the logger was given by the importer at instantiation and must stay valid for
-        // the instance's lifetime (FMI 2.0, 2.1.5); both strings live until the call returns and
-        // the format contains no directive that would read a variadic argument.
-        unsafe {
-            logger(
-                self.env,
-                self.name.as_ptr(),
-                status,
-                cat.as_ptr(),
-                msg.as_ptr(),
-            );
+        match self.logger {
+            Logger::V2(Some(logger)) => {
+                // The message argument is a printf format (FMI 2.0, 2.1.5): a literal '%' is
+                // doubled.
+                let text = message.replace('\0', " ").replace('%', "%%");
+                let (Ok(cat), Ok(msg)) = (CString::new(category.name()), CString::new(text)) else {
+                    return;
+                };
+                // SAFETY: the logger was given by the importer at instantiation and must stay
+                // valid for the instance's lifetime (FMI 2.0, 2.1.5); both strings live until the
+                // call returns and the format contains no directive that would read a variadic
+                // argument.
+                unsafe {
+                    logger(
+                        self.env,
+                        self.name.as_ptr(),
+                        status,
+                        cat.as_ptr(),
+                        msg.as_ptr(),
+                    );
+                }
+            }
+            Logger::V3(Some(logger)) => {
+                // FMI 3.0's message is plain text, not a format.
+                let text = message.replace('\0', " ");
+                let (Ok(cat), Ok(msg)) = (CString::new(category.name()), CString::new(text)) else {
+                    return;
+                };
+                // SAFETY: the logger was given by the importer at instantiation and must stay
+                // valid for the instance's lifetime (FMI 3.0, fmi3LogMessageCallback); both
+                // strings live until the call returns.
+                unsafe { logger(self.env, status, cat.as_ptr(), msg.as_ptr()) }
+            }
+            Logger::V2(None) | Logger::V3(None) => {}
         }
     }
 

@@ -55,3 +55,28 @@ pub const MASK_DO_STEP: u32 = STEP_COMPLETE;
 /// No asynchronous steps: there is never a step in progress to cancel.
 pub const MASK_CANCEL_STEP: u32 = 0;
 pub const MASK_GET_STATUS: u32 = STEP_COMPLETE | STEP_FAILED | TERMINATED;
+
+/// What differs between the FMI versions in the checks and messages the two C APIs share
+/// (`api::with_in`, the getters and setters): the state names and the type names. The states of
+/// both machines are bits of one `u32`, and the bits of the states they have in common are the
+/// same (FMI 3.0's Step Mode is FMI 2.0's stepComplete; see `crate::machine3`).
+pub struct Version {
+    pub state_name: fn(u32) -> &'static str,
+    pub type_name: fn(crate::vars::Ty) -> &'static str,
+    pub status_name: fn(i32) -> &'static str,
+    /// The modelDescription has the independent variable `time` after the table's variables
+    /// (FMI 3.0, [`crate::xml3::time_vr`]): a get of that value reference gives the time.
+    pub has_time: bool,
+}
+
+/// FMI 2.0.
+pub static V2: Version = Version {
+    state_name,
+    type_name: |ty| match ty {
+        crate::vars::Ty::Real => "Real",
+        crate::vars::Ty::Integer => "Integer",
+        crate::vars::Ty::Boolean => "Boolean",
+    },
+    status_name: crate::api::status_name,
+    has_time: false,
+};

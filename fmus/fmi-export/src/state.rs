@@ -89,11 +89,17 @@ impl<M: FmuModel> RunState<M> {
         }
     }
 
+    /// The serialized form with the FMI 2.0 GUID.
     pub fn serialize(&self) -> Result<Vec<u8>, String> {
+        self.serialize_as(crate::xml::guid::<M>())
+    }
+
+    /// The serialized form carrying `guid` (the FMI 2.0 GUID or the FMI 3.0 instantiationToken).
+    pub fn serialize_as(&self, guid: &str) -> Result<Vec<u8>, String> {
         let payload =
             postcard::to_allocvec(self).map_err(|e| format!("cannot encode the state: {e}"))?;
         let id = M::MODEL_IDENTIFIER.as_bytes();
-        let guid = crate::xml::guid::<M>().as_bytes();
+        let guid = guid.as_bytes();
         let mut out =
             Vec::with_capacity(8 + 4 + 4 + id.len() + 4 + guid.len() + 8 + payload.len() + 4);
         out.extend_from_slice(MAGIC);
@@ -109,7 +115,14 @@ impl<M: FmuModel> RunState<M> {
         Ok(out)
     }
 
+    /// Decode and check a state serialized by the FMI 2.0 API.
     pub fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+        Self::deserialize_as(bytes, crate::xml::guid::<M>(), &SNAPSHOT_STATES)
+    }
+
+    /// Decode and check a state that must carry `own` (GUID or instantiationToken) and hold one
+    /// of `states`.
+    pub fn deserialize_as(bytes: &[u8], own: &str, states: &[u32]) -> Result<Self, String> {
         let mut r = Reader { b: bytes, pos: 0 };
         if r.take(8)? != MAGIC {
             return Err("not a serialized FMU state of this project (bad magic)".into());
@@ -131,7 +144,6 @@ impl<M: FmuModel> RunState<M> {
         }
         let n = r.u32()? as usize;
         let guid = r.take(n)?;
-        let own = crate::xml::guid::<M>();
         if guid != own.as_bytes() {
             return Err(format!(
                 "serialized state has GUID {}, this FMU is {own}",
@@ -153,14 +165,14 @@ impl<M: FmuModel> RunState<M> {
         }
         let data: RunState<M> =
             postcard::from_bytes(payload).map_err(|e| format!("cannot decode the state: {e}"))?;
-        data.check()?;
+        data.check(states)?;
         data.model
             .check_restored()
             .map_err(|e| format!("the serialized model state is not valid: {e}"))?;
         Ok(data)
     }
 
-    fn check(&self) -> Result<(), String> {
+    fn check(&self, states: &[u32]) -> Result<(), String> {
         let start = Values::start(M::VARIABLES);
         if self.values.real.len() != start.real.len()
             || self.values.integer.len() != start.integer.len()
@@ -170,7 +182,7 @@ impl<M: FmuModel> RunState<M> {
         }
         // The error state too: see [`SNAPSHOT_STATES`] (restoring such a state puts the
         // instance back into the error state).
-        if !SNAPSHOT_STATES.contains(&self.state) {
+        if !states.contains(&self.state) {
             return Err(format!(
                 "serialized state has an invalid state-machine state {}",
                 self.state

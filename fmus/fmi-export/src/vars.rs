@@ -43,9 +43,12 @@ pub enum Kind {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct VarDef {
     pub name: &'static str,
-    /// Value reference; per type they run 0, 1, 2, ... in table order ([`numbered`] assigns them,
-    /// [`check_table`] checks them).
+    /// Value reference: the row of the variable in the table, 0, 1, 2, ..., so unique across all
+    /// types, as FMI 3.0 requires (FMI 2.0 allows it) and the same in both versions'
+    /// modelDescriptions ([`numbered`] assigns them, [`check_table`] checks them).
     pub vr: u32,
+    /// The position in its type's vector of [`Values`]: per type 0, 1, 2, ... in table order.
+    pub index: u32,
     pub kind: Kind,
     pub causality: Causality,
     pub variability: Variability,
@@ -80,6 +83,7 @@ impl VarDef {
         Self {
             name,
             vr: 0,
+            index: 0,
             kind: Kind::Real {
                 start,
                 min: None,
@@ -111,6 +115,7 @@ impl VarDef {
         Self {
             name,
             vr: 0,
+            index: 0,
             kind: Kind::Integer {
                 start,
                 min: Some(min),
@@ -140,6 +145,7 @@ impl VarDef {
         Self {
             name,
             vr: 0,
+            index: 0,
             kind: Kind::Boolean { start },
             causality,
             variability,
@@ -281,38 +287,32 @@ impl Kind {
     }
 }
 
-/// Per type, the table rows ordered by value reference (built once per instance).
-#[derive(Debug, Clone, Default)]
-pub struct Index {
-    pub real: Vec<usize>,
-    pub integer: Vec<usize>,
-    pub boolean: Vec<usize>,
-}
-
-impl Index {
-    pub fn new(table: &[VarDef]) -> Self {
-        let mut ix = Index::default();
-        for (row, d) in table.iter().enumerate() {
-            match d.kind.ty() {
-                Ty::Real => ix.real.push(row),
-                Ty::Integer => ix.integer.push(row),
-                Ty::Boolean => ix.boolean.push(row),
-            }
-        }
-        ix
-    }
-
-    pub fn rows(&self, ty: Ty) -> &[usize] {
-        match ty {
-            Ty::Real => &self.real,
-            Ty::Integer => &self.integer,
-            Ty::Boolean => &self.boolean,
-        }
+/// The variable of `table` with value reference `vr`, if it has type `ty`; otherwise why not,
+/// for the message (`type_name` names the types as the FMI version does).
+pub fn lookup(
+    table: &[VarDef],
+    vr: u32,
+    ty: Ty,
+    type_name: fn(Ty) -> &'static str,
+) -> Result<&VarDef, String> {
+    match table.get(vr as usize) {
+        Some(d) if d.kind.ty() == ty => Ok(d),
+        Some(d) => Err(format!(
+            "value reference {vr} is {}, a {} variable, not a {} one",
+            d.name,
+            type_name(d.kind.ty()),
+            type_name(ty)
+        )),
+        None => Err(format!(
+            "unknown value reference {vr} (the FMU has value references 0 to {})",
+            table.len().saturating_sub(1)
+        )),
     }
 }
 
-/// The table with its value references assigned: per type 0, 1, 2, ... in table order (what
-/// [`crate::variables!`] builds its tables with).
+/// The table with its value references (the row, 0, 1, 2, ...) and its per-type positions in
+/// [`Values`] (per type 0, 1, 2, ... in table order) assigned: what [`crate::variables!`] builds
+/// its tables with.
 pub const fn numbered<const N: usize>(mut rows: [VarDef; N]) -> [VarDef; N] {
     let mut next = [0u32; 3];
     let mut i = 0;
@@ -322,17 +322,18 @@ pub const fn numbered<const N: usize>(mut rows: [VarDef; N]) -> [VarDef; N] {
             Kind::Integer { .. } => 1,
             Kind::Boolean { .. } => 2,
         };
-        rows[i].vr = next[slot];
+        rows[i].vr = i as u32;
+        rows[i].index = next[slot];
         next[slot] += 1;
         i += 1;
     }
     rows
 }
 
-/// The variable table of a model and one constant per variable, its value reference as an index
-/// into its type's vector of [`Values`] (`v.real[F_CE]`). Each row names the constant and calls a
-/// [`VarDef`] constructor without the value reference, which is numbered per type in table order
-/// ([`numbered`]); the row index is the order of the XML's ScalarVariables.
+/// The variable table of a model and one constant per variable, its position in its type's
+/// vector of [`Values`] (`v.real[F_CE]`). Each row names the constant and calls a [`VarDef`]
+/// constructor without the value reference, which is the row ([`numbered`]; the row is also the
+/// order of the XML's variables); the positions are numbered per type in table order.
 ///
 /// ```
 /// use fmi_export::{Causality::*, VarDef};
@@ -344,7 +345,7 @@ pub const fn numbered<const N: usize>(mut rows: [VarDef; N]) -> [VarDef; N] {
 /// }
 /// assert_eq!((U, Y, GAIN, ON), (0, 1, 2, 0));
 /// assert_eq!(VARIABLES[3].name, "gain");
-/// assert_eq!(VARIABLES[3].vr, 2);
+/// assert_eq!((VARIABLES[3].vr, VARIABLES[3].index), (3, 2));
 /// ```
 #[macro_export]
 macro_rules! variables {
@@ -360,30 +361,37 @@ macro_rules! variables {
         }
         $(
             $(#[$attr])*
-            const $name: usize = VARIABLES[__VariableRow::$name as usize].vr as usize;
+            const $name: usize = VARIABLES[__VariableRow::$name as usize].index as usize;
         )*
     };
 }
 
-/// Check a table: value references contiguous per type in table order, unique names, start values
-/// within their ranges, calculated variables without meaningful start. Returns the problems.
+/// Check a table: value references the rows (so unique across types), positions contiguous per
+/// type in table order, unique names, start values within their ranges, calculated variables
+/// without meaningful start. Returns the problems.
 pub fn check_table(table: &[VarDef]) -> Vec<String> {
     let mut problems = Vec::new();
     let mut next = [0u32; 3];
     let mut names = std::collections::HashSet::new();
-    for d in table {
+    for (row, d) in table.iter().enumerate() {
         let slot = match d.kind.ty() {
             Ty::Real => 0,
             Ty::Integer => 1,
             Ty::Boolean => 2,
         };
-        if d.vr != next[slot] {
+        if d.vr as usize != row {
             problems.push(format!(
-                "{}: value reference {} but {} expected",
-                d.name, d.vr, next[slot]
+                "{}: value reference {} but {row} (its row) expected",
+                d.name, d.vr
             ));
         }
-        next[slot] = d.vr.wrapping_add(1);
+        if d.index != next[slot] {
+            problems.push(format!(
+                "{}: position {} but {} expected",
+                d.name, d.index, next[slot]
+            ));
+        }
+        next[slot] = d.index.wrapping_add(1);
         if !names.insert(d.name) {
             problems.push(format!("{}: duplicate name", d.name));
         }

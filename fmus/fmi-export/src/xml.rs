@@ -16,7 +16,7 @@ pub fn esc(s: &str) -> String {
 }
 
 /// A real number as the XML writes it: shortest round-trip form.
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     let s = format!("{x:?}");
     s.strip_suffix(".0").map(str::to_string).unwrap_or(s)
 }
@@ -62,9 +62,14 @@ fn display_unit(name: &str) -> Option<&'static str> {
 /// [`FmuModel::GUID_PREFIX`] followed by it ([`guid`]), so the GUID changes whenever the XML does,
 /// as FMI 2.0 asks of it ("fingerprint of xml-file content"): an importer's cached
 /// modelDescription cannot be paired with a binary of other variables, a serialized state of
-/// another version is refused, and no two FMUs share a GUID.
+/// another version is refused, and no two FMUs share a GUID. The FMI 3.0 instantiationToken is
+/// made the same way from the FMI 3.0 modelDescription ([`crate::xml3::token`]).
 pub fn fingerprint<M: FmuModel>() -> String {
-    let xml = model_description_with_guid::<M>("");
+    hash48(&model_description_with_guid::<M>(""))
+}
+
+/// The low 48 bits of the FNV-1a (64 bit) hash of `xml`, as 12 hex digits.
+pub(crate) fn hash48(xml: &str) -> String {
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for b in xml.bytes() {
         h ^= u64::from(b);
@@ -76,17 +81,27 @@ pub fn fingerprint<M: FmuModel>() -> String {
 /// The GUID of model `M`: [`FmuModel::GUID_PREFIX`], the [`fingerprint`] of its modelDescription
 /// and `}`. Computed at the first use in the process and kept (one small string per model type).
 pub fn guid<M: FmuModel>() -> &'static str {
-    type Cache = Vec<(TypeId, &'static str)>;
-    static GUIDS: Mutex<Cache> = Mutex::new(Vec::new());
+    cached::<M>(2, || format!("{}{}}}", M::GUID_PREFIX, fingerprint::<M>()))
+}
+
+/// The string `make` gives for model `M` and FMI version `version`, computed once per process.
+pub(crate) fn cached<M: FmuModel>(version: u8, make: impl FnOnce() -> String) -> &'static str {
+    type Cache = Vec<((TypeId, u8), &'static str)>;
+    static CACHE: Mutex<Cache> = Mutex::new(Vec::new());
     // A panic while the lock is held cannot leave the list inconsistent (push is the only write).
-    let mut cache = GUIDS.lock().unwrap_or_else(PoisonError::into_inner);
-    let id = TypeId::of::<M>();
-    if let Some(&(_, g)) = cache.iter().find(|(t, _)| *t == id) {
+    let cache = CACHE.lock().unwrap_or_else(PoisonError::into_inner);
+    let key = (TypeId::of::<M>(), version);
+    if let Some(&(_, g)) = cache.iter().find(|(k, _)| *k == key) {
         return g;
     }
-    let g: &'static str =
-        Box::leak(format!("{}{}}}", M::GUID_PREFIX, fingerprint::<M>()).into_boxed_str());
-    cache.push((id, g));
+    // The lock is released before `make` could need it again (the cache of another version).
+    drop(cache);
+    let g: &'static str = Box::leak(make().into_boxed_str());
+    let mut cache = CACHE.lock().unwrap_or_else(PoisonError::into_inner);
+    if let Some(&(_, g)) = cache.iter().find(|(k, _)| *k == key) {
+        return g;
+    }
+    cache.push((key, g));
     g
 }
 
@@ -147,49 +162,7 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
         M::MODEL_IDENTIFIER
     );
 
-    let mut units: Vec<(&str, Option<&str>)> = Vec::new();
-    for d in M::VARIABLES {
-        if let Some(u) = d.unit {
-            match units.iter_mut().find(|(n, _)| *n == u) {
-                Some(entry) => {
-                    if entry.1.is_none() {
-                        entry.1 = d.display_unit;
-                    }
-                }
-                None => units.push((u, d.display_unit)),
-            }
-        }
-    }
-    units.sort_by(|a, b| a.0.cmp(b.0));
-    if !units.is_empty() {
-        let _ = writeln!(x, "  <UnitDefinitions>");
-        for (u, du) in &units {
-            let base = base_unit(u).unwrap_or("");
-            let _ = write!(x, r#"    <Unit name="{}"><BaseUnit {}/>"#, esc(u), base);
-            if let Some(du) = du.and_then(display_unit) {
-                let _ = write!(x, "{du}");
-            }
-            let _ = writeln!(x, "</Unit>");
-        }
-        let _ = writeln!(x, "  </UnitDefinitions>");
-    }
-
-    let _ = writeln!(x, "  <LogCategories>");
-    for c in Category::ALL {
-        let _ = writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            c.name(),
-            esc(c.description())
-        );
-    }
-    let _ = writeln!(x, "  </LogCategories>");
-    let _ = writeln!(
-        x,
-        r#"  <DefaultExperiment startTime="0" stopTime="{}" stepSize="{}"/>"#,
-        num(M::DEFAULT_STOP_TIME),
-        num(M::DEFAULT_STEP_SIZE)
-    );
+    x.push_str(&common_elements::<M>());
 
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, d) in M::VARIABLES.iter().enumerate() {
@@ -286,5 +259,56 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
     }
     let _ = writeln!(x, "  </ModelStructure>");
     let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}
+
+/// The elements both versions' modelDescriptions have in the same form: UnitDefinitions,
+/// LogCategories and DefaultExperiment (indented by two spaces, each line ending in a newline).
+pub(crate) fn common_elements<M: FmuModel>() -> String {
+    let mut x = String::new();
+    let mut units: Vec<(&str, Option<&str>)> = Vec::new();
+    for d in M::VARIABLES {
+        if let Some(u) = d.unit {
+            match units.iter_mut().find(|(n, _)| *n == u) {
+                Some(entry) => {
+                    if entry.1.is_none() {
+                        entry.1 = d.display_unit;
+                    }
+                }
+                None => units.push((u, d.display_unit)),
+            }
+        }
+    }
+    units.sort_by(|a, b| a.0.cmp(b.0));
+    if !units.is_empty() {
+        let _ = writeln!(x, "  <UnitDefinitions>");
+        for (u, du) in &units {
+            let base = base_unit(u).unwrap_or("");
+            let _ = write!(x, r#"    <Unit name="{}"><BaseUnit {}/>"#, esc(u), base);
+            if let Some(du) = du.and_then(display_unit) {
+                let _ = write!(x, "{du}");
+            }
+            let _ = writeln!(x, "</Unit>");
+        }
+        let _ = writeln!(x, "  </UnitDefinitions>");
+    }
+
+    let _ = writeln!(x, "  <LogCategories>");
+    for c in Category::ALL {
+        let _ = writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            c.name(),
+            esc(c.description())
+        );
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="0" stopTime="{}" stepSize="{}"/>"#,
+        num(M::DEFAULT_STOP_TIME),
+        num(M::DEFAULT_STEP_SIZE)
+    );
+
     x
 }

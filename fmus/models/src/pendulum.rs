@@ -53,7 +53,7 @@ fmi_export::variables! {
     A_MTC_FLEXOR = real("a_MTC_flexor", Output, "m/s2", 0.0, "Flexor MTC acceleration -r_moment beta'' now, for the forces acting now (with interpolate_inputs: those set before the last step; otherwise the inputs as set); connect to the muscle's a_MTC for a second-order hold of l_MTC").depends_linearly(&["tau", "F_flexor", "F_extensor"]);
     A_MTC_EXTENSOR = real("a_MTC_extensor", Output, "m/s2", 0.0, "Extensor MTC acceleration r_moment beta'' now (see a_MTC_flexor)").depends_linearly(&["tau", "F_flexor", "F_extensor"]);
     PERTURBATION = integer("perturbation", Parameter, 0, 0, 3, "Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)");
-    TOPPLED = boolean("toppled", Output, false, "|theta| > topple_angle (latched); the step that sets it returns fmi2Discard with fmi2Terminated").depends(&[]);
+    TOPPLED = boolean("toppled", Output, false, "|theta| > topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)").depends(&[]);
     INTERPOLATE_INPUTS = boolean("interpolate_inputs", Parameter, false, "false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)");
 }
 

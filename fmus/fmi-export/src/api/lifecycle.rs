@@ -1,11 +1,12 @@
 //! Creating, configuring, initializing, terminating, resetting and freeing an instance.
 
 use super::ptr::{c_str, slice};
-use super::{model_status, with};
+use super::{model_status, with, with_in};
 use crate::ffi::*;
 use crate::instance::Instance;
 use crate::log::Core;
 use crate::machine::*;
+use crate::machine::{Version, V2};
 use crate::state::RunState;
 use crate::FmuModel;
 use std::ffi::CString;
@@ -88,11 +89,30 @@ pub unsafe fn set_debug_logging<M: FmuModel>(
     n: usize,
     cats: *const fmi2String,
 ) -> fmi2Status {
+    let (func, mask) = ("fmi2SetDebugLogging", MASK_SET_DEBUG_LOGGING);
+    // SAFETY: the arguments are passed on under this function's contract (the module's).
+    unsafe { debug_logging_in::<M>(&V2, func, mask, c, on != fmi2False, n, cats) }
+}
+
+/// The body of fmi2SetDebugLogging and fmi3SetDebugLogging.
+///
+/// # Safety
+/// `cats` is null or an array of `n` NUL-terminated strings, `c` as for [`with_in`].
+pub(crate) unsafe fn debug_logging_in<M: FmuModel>(
+    v: &Version,
+    func: &str,
+    mask: u32,
+    c: fmi2Component,
+    on: bool,
+    n: usize,
+    cats: *const fmi2String,
+) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
-        // SAFETY: `cats` is null or an array of `n` strings (FMI 2.0, fmi2SetDebugLogging).
+        // SAFETY: `cats` is null or an array of `n` strings (fmi2SetDebugLogging,
+        // fmi3SetDebugLogging).
         let Some(cats) = (unsafe { slice(cats, n) }) else {
             inst.core
-                .error("fmi2SetDebugLogging: categories is null but nCategories > 0.");
+                .error(&format!("{func}: categories is null but nCategories > 0."));
             return fmi2Error;
         };
         let mut names = Vec::with_capacity(n);
@@ -101,23 +121,22 @@ pub unsafe fn set_debug_logging<M: FmuModel>(
             match unsafe { c_str(p) } {
                 Some(s) => names.push(s),
                 None => {
-                    inst.core.error(&format!(
-                        "fmi2SetDebugLogging: category {i} is null or not UTF-8."
-                    ));
+                    inst.core
+                        .error(&format!("{func}: category {i} is null or not UTF-8."));
                     return fmi2Error;
                 }
             }
         }
-        match inst.core.set_categories(on != fmi2False, &names) {
+        match inst.core.set_categories(on, &names) {
             Ok(()) => fmi2OK,
             Err(e) => {
-                inst.core.error(&format!("fmi2SetDebugLogging: {e}."));
+                inst.core.error(&format!("{func}: {e}."));
                 fmi2Error
             }
         }
     };
-    // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, "fmi2SetDebugLogging", MASK_SET_DEBUG_LOGGING, f) }
+    // SAFETY: `c` is passed on under this function's contract.
+    unsafe { with_in::<M>(v, c, func, mask, f) }
 }
 
 pub unsafe fn setup_experiment<M: FmuModel>(
@@ -128,32 +147,37 @@ pub unsafe fn setup_experiment<M: FmuModel>(
     stop_def: fmi2Boolean,
     stop: fmi2Real,
 ) -> fmi2Status {
-    let f = |inst: &mut Instance<M>| {
-        if !start.is_finite() {
-            inst.core.error(&format!(
-                "fmi2SetupExperiment: startTime = {start} is not finite."
-            ));
-            return fmi2Error;
-        }
-        if stop_def != fmi2False && (!stop.is_finite() || stop < start) {
-            inst.core.error(&format!(
-                "fmi2SetupExperiment: stopTime = {stop} must be finite and >= startTime = {start}."
-            ));
-            return fmi2Error;
-        }
-        let run = &mut inst.run;
-        run.start_time = start;
-        run.time = start;
-        run.last_successful_time = start;
-        run.stop_time = if stop_def != fmi2False {
-            Some(stop)
-        } else {
-            None
-        };
-        fmi2OK
-    };
+    let func = "fmi2SetupExperiment";
+    let f = |inst: &mut Instance<M>| experiment_in(inst, func, start, stop_def != fmi2False, stop);
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, "fmi2SetupExperiment", MASK_SETUP_EXPERIMENT, f) }
+    unsafe { with::<M>(c, func, MASK_SETUP_EXPERIMENT, f) }
+}
+
+/// Check and store the start and stop time (fmi2SetupExperiment, fmi3EnterInitializationMode).
+pub(crate) fn experiment_in<M: FmuModel>(
+    inst: &mut Instance<M>,
+    func: &str,
+    start: f64,
+    stop_defined: bool,
+    stop: f64,
+) -> fmi2Status {
+    if !start.is_finite() {
+        inst.core
+            .error(&format!("{func}: startTime = {start} is not finite."));
+        return fmi2Error;
+    }
+    if stop_defined && (!stop.is_finite() || stop < start) {
+        inst.core.error(&format!(
+            "{func}: stopTime = {stop} must be finite and >= startTime = {start}."
+        ));
+        return fmi2Error;
+    }
+    let run = &mut inst.run;
+    run.start_time = start;
+    run.time = start;
+    run.last_successful_time = start;
+    run.stop_time = if stop_defined { Some(stop) } else { None };
+    fmi2OK
 }
 
 pub unsafe fn enter_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {

@@ -13,11 +13,11 @@
     non_upper_case_globals
 )]
 
-mod fmu_state;
-mod lifecycle;
-mod ptr;
-mod step;
-mod values;
+pub(crate) mod fmu_state;
+pub(crate) mod lifecycle;
+pub(crate) mod ptr;
+pub(crate) mod step;
+pub(crate) mod values;
 
 pub use fmu_state::*;
 pub use lifecycle::*;
@@ -26,7 +26,7 @@ pub use values::*;
 
 use crate::ffi::*;
 use crate::instance::{instance_magic, Instance};
-use crate::machine::{state_name, ERROR, FATAL};
+use crate::machine::{Version, ERROR, FATAL, V2};
 use crate::{Category, FmuModel, Log, ModelError};
 use std::os::raw::c_char;
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -45,7 +45,7 @@ pub fn version() -> *const c_char {
 /// # Safety
 /// `c` is null or was returned by fmi2Instantiate of an FMU of this layer and is used by no other
 /// call at the same time.
-unsafe fn instance<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
+pub(crate) unsafe fn instance<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Instance<M>> {
     if c.is_null() || !c.cast::<u64>().is_aligned() {
         return None;
     }
@@ -61,13 +61,29 @@ unsafe fn instance<'a, M: FmuModel>(c: fmi2Component) -> Option<&'a mut Instance
     Some(unsafe { &mut *c.cast::<Instance<M>>() })
 }
 
-/// Run `f` on the instance behind `c` if the current state is in `mask`; otherwise log an illegal
-/// call sequence. Catches panics (fmi2Fatal), and applies the status escalation: an fmi2Error
-/// moves the instance to the error state, fmi2Fatal to the fatal state.
+/// [`with_in`] for FMI 2.0.
 ///
 /// # Safety
 /// As [`instance`].
 unsafe fn with<M: FmuModel>(
+    c: fmi2Component,
+    func: &str,
+    mask: u32,
+    f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
+) -> fmi2Status {
+    // SAFETY: the contract of `with` is that of `with_in`.
+    unsafe { with_in::<M>(&V2, c, func, mask, f) }
+}
+
+/// Run `f` on the instance behind `c` if the current state is in `mask` (a mask of the state
+/// machine of version `v`); otherwise log an illegal call sequence. Catches panics (Fatal), and
+/// applies the status escalation: an Error moves the instance to the error state, Fatal to the
+/// fatal state. The status values of FMI 2.0 and 3.0 are the same integers.
+///
+/// # Safety
+/// As [`instance`].
+pub(crate) unsafe fn with_in<M: FmuModel>(
+    v: &Version,
     c: fmi2Component,
     func: &str,
     mask: u32,
@@ -83,7 +99,7 @@ unsafe fn with<M: FmuModel>(
         }
         let msg = format!(
             "{func}: Illegal call sequence (the FMU is in state {}).",
-            state_name(inst.run.state)
+            (v.state_name)(inst.run.state)
         );
         inst.core.error(&msg);
         return fmi2Error;
@@ -110,13 +126,13 @@ unsafe fn with<M: FmuModel>(
         inst.core.log(
             fmi2OK,
             Category::All,
-            &format!("{func} -> {}", status_name(status)),
+            &format!("{func} -> {}", (v.status_name)(status)),
         );
     }
     status
 }
 
-fn status_name(s: fmi2Status) -> &'static str {
+pub(crate) fn status_name(s: fmi2Status) -> &'static str {
     match s {
         fmi2OK => "fmi2OK",
         fmi2Warning => "fmi2Warning",
@@ -127,7 +143,11 @@ fn status_name(s: fmi2Status) -> &'static str {
     }
 }
 
-fn model_status(inst: &mut Instance<impl FmuModel>, func: &str, e: ModelError) -> fmi2Status {
+pub(crate) fn model_status(
+    inst: &mut Instance<impl FmuModel>,
+    func: &str,
+    e: ModelError,
+) -> fmi2Status {
     match e {
         ModelError::Error(m) => {
             inst.core.error(&format!("{func}: {m}"));

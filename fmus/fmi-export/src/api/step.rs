@@ -15,28 +15,9 @@ pub unsafe fn do_step<M: FmuModel>(
     _no_prior: fmi2Boolean,
 ) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
-        if !h.is_finite() || h <= 0.0 {
-            inst.core.error(&format!(
-                "fmi2DoStep: communicationStepSize = {h} must be finite and > 0."
-            ));
-            return fmi2Error;
-        }
-        let tol = 1e-9 * inst.run.time.abs().max(1.0);
-        if !t.is_finite() || (t - inst.run.time).abs() > tol {
-            inst.core.error(&format!(
-                "fmi2DoStep: currentCommunicationPoint = {t} does not match the FMU's time {} (last communication point).",
-                inst.run.time
-            ));
-            return fmi2Error;
-        }
-        if let Some(stop) = inst.run.stop_time {
-            if t + h > stop + 1e-9 * stop.abs().max(1.0) {
-                inst.core.error(&format!(
-                    "fmi2DoStep: step to {} goes past the stopTime {stop} of fmi2SetupExperiment.",
-                    t + h
-                ));
-                return fmi2Error;
-            }
+        let s = step_checks(inst, "fmi2DoStep", t, h);
+        if s != fmi2OK {
+            return s;
         }
         if inst.run.dirty && !M::STEP_READS_INPUTS {
             let s = refresh(inst, "fmi2DoStep");
@@ -79,6 +60,45 @@ pub unsafe fn do_step<M: FmuModel>(
     };
     // SAFETY: `c` is passed on under this function's contract (the module's).
     unsafe { with::<M>(c, "fmi2DoStep", MASK_DO_STEP, f) }
+}
+
+/// The checks of a step's arguments (fmi2DoStep, fmi3DoStep): a finite positive step size, the
+/// FMU's own time as the communication point, no step past the stop time.
+pub(crate) fn step_checks<M: FmuModel>(
+    inst: &mut Instance<M>,
+    func: &str,
+    t: f64,
+    h: f64,
+) -> fmi2Status {
+    if !h.is_finite() || h <= 0.0 {
+        inst.core.error(&format!(
+            "{func}: communicationStepSize = {h} must be finite and > 0."
+        ));
+        return fmi2Error;
+    }
+    let tol = 1e-9 * inst.run.time.abs().max(1.0);
+    if !t.is_finite() || (t - inst.run.time).abs() > tol {
+        inst.core.error(&format!(
+            "{func}: currentCommunicationPoint = {t} does not match the FMU's time {} (last communication point).",
+            inst.run.time
+        ));
+        return fmi2Error;
+    }
+    if let Some(stop) = inst.run.stop_time {
+        if t + h > stop + 1e-9 * stop.abs().max(1.0) {
+            let from = if func.starts_with("fmi3") {
+                "fmi3EnterInitializationMode"
+            } else {
+                "fmi2SetupExperiment"
+            };
+            inst.core.error(&format!(
+                "{func}: step to {} goes past the stopTime {stop} of {from}.",
+                t + h
+            ));
+            return fmi2Error;
+        }
+    }
+    fmi2OK
 }
 
 pub unsafe fn cancel_step<M: FmuModel>(c: fmi2Component) -> fmi2Status {

@@ -3,15 +3,15 @@
 //! the lazy computation of the outputs after a set.
 
 use super::ptr::{slice, slice_out};
-use super::{model_status, with};
+use super::{model_status, with, with_in};
 use crate::ffi::*;
 use crate::instance::Instance;
 use crate::machine::*;
-use crate::vars::{Causality, Kind, Ty, VarDef, Variability};
+use crate::vars::{lookup, Causality, Kind, Ty, VarDef, Variability};
 use crate::FmuModel;
 
 /// Bring outputs up to date before a get or a step (the FMU computes lazily after sets).
-pub(super) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2Status {
+pub(crate) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2Status {
     let run = &mut inst.run;
     if !run.dirty || run.state & (INITIALIZATION_MODE | STEP_COMPLETE) == 0 {
         return fmi2OK;
@@ -31,11 +31,14 @@ pub(super) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2St
     }
 }
 
-/// Shared body of the getters: resolve each value reference of type `ty` and write its value.
+/// Shared body of the getters of both FMI versions: resolve each value reference of type `ty`
+/// and write its value (`read` gets the variable's position in its type's vector).
 ///
 /// # Safety
 /// `vr` and `out` are null or arrays of `n` elements, `c` as for [`with`].
-unsafe fn get<M: FmuModel, T: Copy>(
+pub(crate) unsafe fn get_in<M: FmuModel, T: Copy>(
+    v: &Version,
+    mask: u32,
     c: fmi2Component,
     func: &str,
     ty: Ty,
@@ -43,6 +46,7 @@ unsafe fn get<M: FmuModel, T: Copy>(
     n: usize,
     out: *mut T,
     read: impl Fn(&Instance<M>, usize) -> T,
+    time: impl Fn(&Instance<M>) -> T,
 ) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
         if n == 0 {
@@ -60,21 +64,43 @@ unsafe fn get<M: FmuModel, T: Copy>(
         if s > fmi2Warning {
             return s;
         }
-        let count = inst.index.rows(ty).len();
         for (&r, o) in vr.iter().zip(out.iter_mut()) {
-            let r = r as usize;
-            if r >= count {
-                inst.core.error(&format!(
-                    "{func}: unknown value reference {r} (the FMU has {count} of this type)."
-                ));
-                return fmi2Error;
+            if v.has_time && ty == Ty::Real && r as usize == M::VARIABLES.len() {
+                o.write(time(inst));
+                continue;
             }
-            o.write(read(inst, r));
+            match lookup(M::VARIABLES, r, ty, v.type_name) {
+                Ok(d) => {
+                    o.write(read(inst, d.index as usize));
+                }
+                Err(why) => {
+                    inst.core.error(&format!("{func}: {why}."));
+                    return fmi2Error;
+                }
+            }
         }
         s
     };
     // SAFETY: `c` is passed on under this function's contract.
-    unsafe { with::<M>(c, func, MASK_GET, f) }
+    unsafe { with_in::<M>(v, c, func, mask, f) }
+}
+
+/// [`get_in`] for FMI 2.0.
+///
+/// # Safety
+/// As [`get_in`].
+unsafe fn get<M: FmuModel, T: Copy>(
+    c: fmi2Component,
+    func: &str,
+    ty: Ty,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    out: *mut T,
+    read: impl Fn(&Instance<M>, usize) -> T,
+) -> fmi2Status {
+    // SAFETY: the arguments are passed on under this function's contract.
+    let time = |inst: &Instance<M>| read(inst, 0);
+    unsafe { get_in::<M, T>(&V2, MASK_GET, c, func, ty, vr, n, out, &read, time) }
 }
 
 pub unsafe fn get_real<M: FmuModel>(
@@ -159,7 +185,8 @@ pub unsafe fn set_string<M: FmuModel>(
     unsafe { no_strings::<M>(c, "fmi2SetString", MASK_SET, vr, n) }
 }
 
-/// Whether `d` may be set in `state` (FMI 2.0, section 4.2.4 and the fmi2SetXXX conditions).
+/// Whether `d` may be set in `state` (FMI 2.0, section 4.2.4 and the fmi2SetXXX conditions; FMI
+/// 3.0, the same rules in its Step Mode, which has the bit of FMI 2.0's stepComplete).
 fn settable(d: &VarDef, state: u32) -> Result<(), &'static str> {
     match d.causality {
         Causality::Output | Causality::CalculatedParameter | Causality::Local => {
@@ -180,12 +207,15 @@ fn settable(d: &VarDef, state: u32) -> Result<(), &'static str> {
     Ok(())
 }
 
-/// Shared body of the setters. All values are checked before any is stored, so a rejected call
-/// changes nothing.
+/// Shared body of the setters of both FMI versions. All values are checked before any is stored,
+/// so a rejected call changes nothing (`store` gets the variable's position in its type's
+/// vector).
 ///
 /// # Safety
 /// `vr` and `vals` are null or arrays of `n` elements, `c` as for [`with`].
-unsafe fn set<M: FmuModel, T: Copy + std::fmt::Display>(
+pub(crate) unsafe fn set_in<M: FmuModel, T: Copy + std::fmt::Display>(
+    v: &Version,
+    mask: u32,
     c: fmi2Component,
     func: &str,
     ty: Ty,
@@ -208,18 +238,18 @@ unsafe fn set<M: FmuModel, T: Copy + std::fmt::Display>(
             return fmi2Error;
         };
         for (&r, &x) in vr.iter().zip(vals) {
-            let r = r as usize;
-            let Some(&row) = inst.index.rows(ty).get(r) else {
-                inst.core
-                    .error(&format!("{func}: unknown value reference {r}."));
-                return fmi2Error;
+            let d = match lookup(M::VARIABLES, r, ty, v.type_name) {
+                Ok(d) => d,
+                Err(why) => {
+                    inst.core.error(&format!("{func}: {why}."));
+                    return fmi2Error;
+                }
             };
-            let d = &M::VARIABLES[row];
             if let Err(why) = settable(d, inst.run.state) {
                 inst.core.error(&format!(
                     "{func}: {} (vr {r}) {why} (state {}).",
                     d.name,
-                    state_name(inst.run.state)
+                    (v.state_name)(inst.run.state)
                 ));
                 return fmi2Error;
             }
@@ -230,16 +260,36 @@ unsafe fn set<M: FmuModel, T: Copy + std::fmt::Display>(
             }
         }
         for (&r, &x) in vr.iter().zip(vals) {
-            store(inst, r as usize, x);
+            if let Some(d) = M::VARIABLES.get(r as usize) {
+                store(inst, d.index as usize, x);
+            }
         }
         inst.run.dirty = true;
         fmi2OK
     };
     // SAFETY: `c` is passed on under this function's contract.
-    unsafe { with::<M>(c, func, MASK_SET, f) }
+    unsafe { with_in::<M>(v, c, func, mask, f) }
 }
 
-fn check_real(d: &VarDef, x: f64) -> Result<(), String> {
+/// [`set_in`] for FMI 2.0.
+///
+/// # Safety
+/// As [`set_in`].
+unsafe fn set<M: FmuModel, T: Copy + std::fmt::Display>(
+    c: fmi2Component,
+    func: &str,
+    ty: Ty,
+    vr: *const fmi2ValueReference,
+    n: usize,
+    vals: *const T,
+    check: impl Fn(&VarDef, T) -> Result<(), String>,
+    store: impl Fn(&mut Instance<M>, usize, T),
+) -> fmi2Status {
+    // SAFETY: the arguments are passed on under this function's contract.
+    unsafe { set_in::<M, T>(&V2, MASK_SET, c, func, ty, vr, n, vals, check, store) }
+}
+
+pub(crate) fn check_real(d: &VarDef, x: f64) -> Result<(), String> {
     if !x.is_finite() {
         return Err("is not finite".into());
     }
@@ -255,7 +305,7 @@ fn check_real(d: &VarDef, x: f64) -> Result<(), String> {
     Ok(())
 }
 
-fn check_integer(d: &VarDef, x: i32) -> Result<(), String> {
+pub(crate) fn check_integer(d: &VarDef, x: i32) -> Result<(), String> {
     if let Kind::Integer { min, max, .. } = d.kind {
         if min.is_some_and(|m| x < m) || max.is_some_and(|m| x > m) {
             return Err(format!(

@@ -1,0 +1,230 @@
+//! fmi3Instantiate*, fmi3EnterInitializationMode, fmi3ExitInitializationMode, fmi3Terminate,
+//! fmi3Reset and the mode changes this FMU does not have.
+
+use super::{unsupported, with3};
+use crate::api::lifecycle::{debug_logging_in, experiment_in};
+use crate::api::model_status;
+use crate::api::ptr::c_str;
+use crate::ffi3::*;
+use crate::instance::Instance;
+use crate::log::Core;
+use crate::machine3::*;
+use crate::state::RunState;
+use crate::FmuModel;
+use std::ffi::CString;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// The logging part of an instance to be, and its name, or `None` when the name is empty (the
+/// error is logged).
+fn core(
+    func: &str,
+    name: fmi3String,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+    logging_on: fmi3Boolean,
+) -> Option<Core> {
+    // SAFETY: `name` is null or a NUL-terminated string, as FMI 3.0 requires of it.
+    let name_str = unsafe { c_str(name) }.unwrap_or("");
+    let mut core = Core::new3(
+        CString::new(if name_str.is_empty() { "?" } else { name_str }).unwrap_or_default(),
+        log,
+        env,
+        logging_on != fmi3False,
+    );
+    if name_str.trim().is_empty() {
+        core.error(&format!("{func}: the instance name is null or empty."));
+        return None;
+    }
+    Some(core)
+}
+
+pub unsafe fn instantiate_co_simulation<M: FmuModel>(
+    name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    event_mode_used: fmi3Boolean,
+    _early_return_allowed: fmi3Boolean,
+    _required: *const fmi3ValueReference,
+    n_required: usize,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+    _intermediate_update: fmi3Callback,
+) -> fmi3Instance {
+    let func = "fmi3InstantiateCoSimulation";
+    let r = catch_unwind(AssertUnwindSafe(|| {
+        let Some(mut core) = core(func, name, env, log, logging_on) else {
+            return std::ptr::null_mut();
+        };
+        let own = crate::xml3::token::<M>();
+        // SAFETY: `token` is null or a NUL-terminated string, as FMI 3.0 requires of it.
+        match unsafe { c_str(token) } {
+            Some(g) if g == own => {}
+            g => {
+                core.error(&format!(
+                    "{func}: wrong instantiationToken {:?}, expected \"{own}\".",
+                    g.unwrap_or("(null)"),
+                ));
+                return std::ptr::null_mut();
+            }
+        }
+        if event_mode_used != fmi3False {
+            core.error(&format!(
+                "{func}: eventModeUsed = true, but {} has no Event Mode (hasEventMode = false).",
+                M::MODEL_IDENTIFIER
+            ));
+            return std::ptr::null_mut();
+        }
+        if n_required > 0 {
+            core.error(&format!(
+                "{func}: {n_required} requiredIntermediateVariables, but {} provides no \
+                 intermediate update (providesIntermediateUpdate = false).",
+                M::MODEL_IDENTIFIER
+            ));
+            return std::ptr::null_mut();
+        }
+        Box::into_raw(Box::new(Instance::<M>::new(core))) as fmi3Instance
+    }));
+    r.unwrap_or(std::ptr::null_mut())
+}
+
+/// fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution: this FMU implements
+/// Co-Simulation only; the error goes to the importer's logger and no instance is made.
+pub unsafe fn instantiate_other<M: FmuModel>(
+    func: &str,
+    name: fmi3String,
+    logging_on: fmi3Boolean,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        if let Some(mut core) = core(func, name, env, log, logging_on) {
+            core.error(&format!(
+                "{func}: not supported ({} implements Co-Simulation only).",
+                M::MODEL_IDENTIFIER
+            ));
+        }
+    }));
+    std::ptr::null_mut()
+}
+
+pub unsafe fn free_instance<M: FmuModel>(c: fmi3Instance) {
+    // SAFETY: the instance is the same type for both versions; the contract is the same.
+    unsafe { crate::api::free_instance::<M>(c) }
+}
+
+pub unsafe fn set_debug_logging<M: FmuModel>(
+    c: fmi3Instance,
+    on: fmi3Boolean,
+    n: usize,
+    cats: *const fmi3String,
+) -> fmi3Status {
+    let func = "fmi3SetDebugLogging";
+    // SAFETY: the arguments are passed on under this function's contract (the module's).
+    unsafe {
+        debug_logging_in::<M>(
+            &V3,
+            func,
+            MASK_SET_DEBUG_LOGGING,
+            c,
+            on != fmi3False,
+            n,
+            cats,
+        )
+    }
+}
+
+pub unsafe fn enter_initialization_mode<M: FmuModel>(
+    c: fmi3Instance,
+    _tol_def: fmi3Boolean,
+    _tol: fmi3Float64,
+    start: fmi3Float64,
+    stop_def: fmi3Boolean,
+    stop: fmi3Float64,
+) -> fmi3Status {
+    let func = "fmi3EnterInitializationMode";
+    let f = |inst: &mut Instance<M>| {
+        let s = experiment_in(inst, func, start, stop_def != fmi3False, stop);
+        if s != fmi3OK {
+            return s;
+        }
+        inst.run.state = INITIALIZATION_MODE;
+        inst.run.time = inst.run.start_time;
+        inst.run.dirty = true;
+        fmi3OK
+    };
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { with3::<M>(c, func, MASK_ENTER_INITIALIZATION_MODE, f) }
+}
+
+pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
+    let func = "fmi3ExitInitializationMode";
+    let f = |inst: &mut Instance<M>| {
+        let run = &mut inst.run;
+        let t0 = run.time;
+        match run.model.initialize(&mut run.values, t0, &mut inst.core) {
+            Ok(()) => {
+                run.dirty = false;
+                // eventModeUsed is false (instantiation refuses true): straight to Step Mode.
+                run.state = STEP_MODE;
+                run.last_successful_time = t0;
+                fmi3OK
+            }
+            Err(e) => model_status(inst, func, e).max(fmi3Error),
+        }
+    };
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { with3::<M>(c, func, MASK_EXIT_INITIALIZATION_MODE, f) }
+}
+
+pub unsafe fn enter_event_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
+    let (func, why) = ("fmi3EnterEventMode", "hasEventMode is false");
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { unsupported::<M>(c, func, why, MASK_ENTER_EVENT_MODE) }
+}
+
+pub unsafe fn terminate<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
+    let f = |inst: &mut Instance<M>| {
+        inst.run.state = TERMINATED;
+        fmi3OK
+    };
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { with3::<M>(c, "fmi3Terminate", MASK_TERMINATE, f) }
+}
+
+/// Back to Instantiated: start values, fresh model. The FMU states taken so far stay valid.
+pub unsafe fn reset<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
+    let f = |inst: &mut Instance<M>| {
+        inst.run = RunState::new();
+        fmi3OK
+    };
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { with3::<M>(c, "fmi3Reset", MASK_RESET, f) }
+}
+
+pub unsafe fn enter_configuration_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
+    let (func, why) = (
+        "fmi3EnterConfigurationMode",
+        "the FMU has no structural parameters",
+    );
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { unsupported::<M>(c, func, why, MASK_ENTER_CONFIGURATION_MODE) }
+}
+
+pub unsafe fn exit_configuration_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
+    let (func, why) = (
+        "fmi3ExitConfigurationMode",
+        "the FMU has no structural parameters",
+    );
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { unsupported::<M>(c, func, why, MASK_EXIT_CONFIGURATION_MODE) }
+}
+
+/// A function of another interface type (Model Exchange, Scheduled Execution) or of Event Mode:
+/// an instance of this FMU is never in a state that allows it, so every call is an illegal call
+/// sequence (fmi3Error, the state unchanged).
+pub unsafe fn other_interface<M: FmuModel>(c: fmi3Instance, func: &str) -> fmi3Status {
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { with3::<M>(c, func, MASK_OTHER_INTERFACE, |_| fmi3Error) }
+}

@@ -1,0 +1,176 @@
+//! The FMI 3.0 modelDescription.xml, generated from the same variable table as the FMI 2.0 one
+//! ([`crate::xml`]): the same variables with the same value references (unique across types, see
+//! [`crate::vars::numbered`]), units, ranges, start values, causality, variability and `initial`,
+//! the same ModelStructure (with value references instead of indices) and the same
+//! UnitDefinitions, LogCategories and DefaultExperiment. Real is written as `Float64`, Integer
+//! as `Int32`.
+//!
+//! The instantiationToken is made like the FMI 2.0 GUID: [`FmuModel::GUID_PREFIX`], the
+//! fingerprint of this XML with an empty token, and `}` ([`token`]). It differs from the FMI 2.0
+//! GUID, so a state serialized through one version's API is refused by the other's.
+//!
+//! The capability flags say what the FMI 3.0 API of [`crate::api3`] does: variable communication
+//! step sizes, FMU states with serialization; no Event Mode, no intermediate update, no early
+//! return, no directional or adjoint derivatives, no output derivatives.
+
+use crate::vars::{Causality, Kind, Variability};
+use crate::xml::{cached, common_elements, esc, hash48, num, AUTHOR, COPYRIGHT, LICENSE};
+use crate::FmuModel;
+use std::fmt::Write;
+
+/// The instantiationToken of model `M` (computed once per process).
+pub fn token<M: FmuModel>() -> &'static str {
+    cached::<M>(3, || {
+        let fingerprint = hash48(&with_token::<M>(""));
+        format!("{}{fingerprint}}}", M::GUID_PREFIX)
+    })
+}
+
+/// The value reference of the independent variable `time` (FMI 3.0 requires exactly one): the one
+/// after the table's last, so the table's value references are those of FMI 2.0. fmi3GetFloat64
+/// gives the FMU's time for it.
+pub fn time_vr<M: FmuModel>() -> u32 {
+    M::VARIABLES.len() as u32
+}
+
+/// The complete FMI 3.0 modelDescription.xml of the model.
+pub fn model_description<M: FmuModel>() -> String {
+    with_token::<M>(token::<M>())
+}
+
+fn causality(c: Causality) -> &'static str {
+    match c {
+        Causality::Parameter => "parameter",
+        Causality::CalculatedParameter => "calculatedParameter",
+        Causality::Input => "input",
+        Causality::Output => "output",
+        Causality::Local => "local",
+    }
+}
+
+fn variability(v: Variability) -> &'static str {
+    match v {
+        Variability::Constant => "constant",
+        Variability::Fixed => "fixed",
+        Variability::Tunable => "tunable",
+        Variability::Discrete => "discrete",
+        Variability::Continuous => "continuous",
+    }
+}
+
+fn with_token<M: FmuModel>(token: &str) -> String {
+    let mut x = String::new();
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        "<!-- Generated from the variable table of {} by fmi_export; do not edit by hand. -->",
+        M::MODEL_IDENTIFIER
+    );
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="3.0" modelName="{id}" instantiationToken="{token}" description="{desc}" author="{author}" version="{ver}" copyright="{copyright}" license="{license}" generationTool="hill_cosim fmi_export {ver}" variableNamingConvention="structured">"#,
+        id = M::MODEL_IDENTIFIER,
+        desc = esc(M::DESCRIPTION),
+        ver = env!("CARGO_PKG_VERSION"),
+        author = AUTHOR,
+        copyright = COPYRIGHT,
+        license = LICENSE,
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
+        M::MODEL_IDENTIFIER
+    );
+    // The log categories' descriptions name the statuses as FMI 3.0 does.
+    x.push_str(&common_elements::<M>().replace("return fmi2", "return fmi3"));
+
+    let _ = writeln!(x, "  <ModelVariables>");
+    let _ = writeln!(
+        x,
+        r#"    <Float64 name="time" valueReference="{}" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>"#,
+        time_vr::<M>()
+    );
+    for d in M::VARIABLES {
+        let tag = match d.kind {
+            Kind::Real { .. } => "Float64",
+            Kind::Integer { .. } => "Int32",
+            Kind::Boolean { .. } => "Boolean",
+        };
+        let _ = write!(
+            x,
+            r#"    <{tag} name="{}" valueReference="{}" description="{}" causality="{}" variability="{}""#,
+            esc(d.name),
+            d.vr,
+            esc(d.description),
+            causality(d.causality),
+            variability(d.variability)
+        );
+        if let Some(init) = d.initial() {
+            let _ = write!(x, r#" initial="{init}""#);
+        }
+        let start = d.has_start();
+        match d.kind {
+            Kind::Real { start: s, min, max } => {
+                if let Some(u) = d.unit {
+                    let _ = write!(x, r#" unit="{}""#, esc(u));
+                }
+                if let Some(du) = d.display_unit {
+                    let _ = write!(x, r#" displayUnit="{}""#, esc(du));
+                }
+                if let Some(m) = min {
+                    let _ = write!(x, r#" min="{}""#, num(m));
+                }
+                if let Some(m) = max {
+                    let _ = write!(x, r#" max="{}""#, num(m));
+                }
+                if start {
+                    let _ = write!(x, r#" start="{}""#, num(s));
+                }
+            }
+            Kind::Integer { start: s, min, max } => {
+                if let Some(m) = min {
+                    let _ = write!(x, r#" min="{m}""#);
+                }
+                if let Some(m) = max {
+                    let _ = write!(x, r#" max="{m}""#);
+                }
+                if start {
+                    let _ = write!(x, r#" start="{s}""#);
+                }
+            }
+            Kind::Boolean { start: s } => {
+                if start {
+                    let _ = write!(x, r#" start="{s}""#);
+                }
+            }
+        }
+        let _ = writeln!(x, "/>");
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+
+    let _ = writeln!(x, "  <ModelStructure>");
+    let vr = |index: usize| M::VARIABLES.get(index.wrapping_sub(1)).map_or(0, |d| d.vr);
+    for (tag, list) in [
+        ("Output", crate::structure::outputs::<M>()),
+        ("InitialUnknown", crate::structure::initial_unknowns::<M>()),
+    ] {
+        for u in &list {
+            let _ = write!(x, r#"    <{tag} valueReference="{}""#, vr(u.index));
+            if let Some(deps) = &u.dependencies {
+                let list = |f: &dyn Fn(&(usize, &str)) -> String| {
+                    deps.iter().map(f).collect::<Vec<_>>().join(" ")
+                };
+                let _ = write!(
+                    x,
+                    r#" dependencies="{}" dependenciesKind="{}""#,
+                    list(&|d| vr(d.0).to_string()),
+                    list(&|d| d.1.to_string())
+                );
+            }
+            let _ = writeln!(x, "/>");
+        }
+    }
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}
