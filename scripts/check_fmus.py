@@ -18,7 +18,9 @@ or $FMU_CHECK_VENV; see requirements.txt):
     (or CRITICAL for unreadable input) and the exit code is 7 (check failed),
     4 (invalid input: not a zip, no/ill-formed modelDescription.xml) or
     3 (input unreadable).  A clean FMU logs "This FMU seems to be compliant
-    with FMI-2.0." and "No semantic error against the FMI-2 standard.".
+    with FMI-2.0." and "No semantic error against the FMI-2 standard." (for an
+    FMI 3.0 FMU: FMI-3.0 and FMI-3; fmutool 2.0 checks FMI 3.0 FMUs against the
+    FMI 3.0 XSD and its semantic rules too).
 
 plus a few structural checks of its own ("extra", disable with --no-extra): the
 binary binaries/linux64/<modelIdentifier>.so exists, and modelDescription.xml
@@ -118,6 +120,7 @@ def check_fmutool(tool: str | None, fmu: Path) -> Result:
         return res
     rc, out = run([tool, "-input", str(fmu), "-check"])
     compliant = semantic_ok = False
+    version = "?"
     unparsed: list[str] = []
     for raw in out.splitlines():
         line = raw.strip()
@@ -135,6 +138,7 @@ def check_fmutool(tool: str | None, fmu: Path) -> Result:
             res.warnings.append(msg)
         elif "seems to be compliant with FMI" in msg:
             compliant = True
+            version = msg.rsplit("FMI-", 1)[-1].rstrip(".")
         elif msg.startswith("No semantic error against"):
             semantic_ok = True
     if rc != 0 and not res.problems:
@@ -146,7 +150,7 @@ def check_fmutool(tool: str | None, fmu: Path) -> Result:
     if rc == 0 and unparsed and not res.problems:
         res.warnings.extend(f"unparsed output: {l}" for l in unparsed)
     if not res.problems:
-        res.note = "compliant with FMI-2.0, no semantic error"
+        res.note = f"compliant with FMI-{version}, no semantic error"
     return res
 
 

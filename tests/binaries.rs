@@ -283,7 +283,11 @@ fn win64_exports_exactly_the_fmi2_functions_and_imports_only_windows_dlls() {
 /// (`rust_eh_personality`, std's `EMPTY_PANIC`); nothing of the FMU's own code may be exported.
 #[test]
 fn darwin64_both_architectures_export_the_fmi2_functions_and_need_only_libsystem() {
-    let want: BTreeSet<String> = FMI2_CS.iter().map(|f| format!("_{f}")).collect();
+    let want: BTreeSet<String> = FMI2_CS
+        .iter()
+        .chain(&FMI3)
+        .map(|f| format!("_{f}"))
+        .collect();
     for id in fmus() {
         let dylib = binary(id, "darwin64", "dylib");
         let fat = MachOFatFile32::parse(dylib.as_slice()).unwrap();
@@ -314,7 +318,8 @@ fn darwin64_both_architectures_export_the_fmi2_functions_and_need_only_libsystem
     }
 }
 
-/// Every binary under 1 MB, every .fmu under 3 MB (10^6 bytes).
+/// Every binary under 1.2 MB (the universal darwin64 dylib with both versions' functions is
+/// 1.06 MB), every .fmu under 3 MB (10^6 bytes).
 #[test]
 fn binaries_and_fmus_are_small() {
     for id in fmus() {
@@ -325,7 +330,7 @@ fn binaries_and_fmus_are_small() {
             if name.starts_with("binaries/") {
                 platforms += 1;
                 assert!(
-                    bytes.len() < 1_000_000,
+                    bytes.len() < 1_200_000,
                     "{id}.fmu: {name} has {} bytes",
                     bytes.len()
                 );
