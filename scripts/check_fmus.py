@@ -4,7 +4,8 @@
 Usage:
     python3 scripts/check_fmus.py [--venv DIR] [--allow-warnings] [--no-extra] [FMU ...]
 
-Without FMU arguments every target/fmu/*.fmu of the repository is checked.
+Without FMU arguments every target/fmu/*.fmu and target/fmu/fmi3/*.fmu (FMI 3.0) of
+the repository is checked.
 For each FMU it runs, as subprocesses from the virtualenv (default: <repo>/.venv,
 or $FMU_CHECK_VENV; see requirements.txt):
 
@@ -17,7 +18,9 @@ or $FMU_CHECK_VENV; see requirements.txt):
     (or CRITICAL for unreadable input) and the exit code is 7 (check failed),
     4 (invalid input: not a zip, no/ill-formed modelDescription.xml) or
     3 (input unreadable).  A clean FMU logs "This FMU seems to be compliant
-    with FMI-2.0." and "No semantic error against the FMI-2 standard.".
+    with FMI-2.0." and "No semantic error against the FMI-2 standard." (for an
+    FMI 3.0 FMU: FMI-3.0 and FMI-3; fmutool 2.0 checks FMI 3.0 FMUs against the
+    FMI 3.0 XSD and its semantic rules too).
 
 plus a few structural checks of its own ("extra", disable with --no-extra): the
 binary binaries/linux64/<modelIdentifier>.so exists, and modelDescription.xml
@@ -117,6 +120,7 @@ def check_fmutool(tool: str | None, fmu: Path) -> Result:
         return res
     rc, out = run([tool, "-input", str(fmu), "-check"])
     compliant = semantic_ok = False
+    version = "?"
     unparsed: list[str] = []
     for raw in out.splitlines():
         line = raw.strip()
@@ -134,6 +138,7 @@ def check_fmutool(tool: str | None, fmu: Path) -> Result:
             res.warnings.append(msg)
         elif "seems to be compliant with FMI" in msg:
             compliant = True
+            version = msg.rsplit("FMI-", 1)[-1].rstrip(".")
         elif msg.startswith("No semantic error against"):
             semantic_ok = True
     if rc != 0 and not res.problems:
@@ -145,7 +150,7 @@ def check_fmutool(tool: str | None, fmu: Path) -> Result:
     if rc == 0 and unparsed and not res.problems:
         res.warnings.extend(f"unparsed output: {l}" for l in unparsed)
     if not res.problems:
-        res.note = "compliant with FMI-2.0, no semantic error"
+        res.note = f"compliant with FMI-{version}, no semantic error"
     return res
 
 
@@ -174,16 +179,29 @@ def check_extra(fmu: Path) -> Result:
     except ET.ParseError as e:
         res.problems.append(f"modelDescription.xml is not well-formed: {e}")
         return res
-    if root.get("fmiVersion") != "2.0":
-        res.problems.append(f'fmiVersion="{root.get("fmiVersion")}", expected "2.0"')
+    # The FMI 3.0 FMUs are target/fmu/fmi3/<id>.fmu, with the FMI 3.0 platform tuples.
+    v3 = fmu.parent.name == "fmi3"
+    expected = "3.0" if v3 else "2.0"
+    if root.get("fmiVersion") != expected:
+        res.problems.append(f'fmiVersion="{root.get("fmiVersion")}", expected "{expected}"')
     cs = root.find("CoSimulation")
     if cs is None:
         res.problems.append("no <CoSimulation> element")
     else:
         mid = cs.get("modelIdentifier", "")
-        so = f"binaries/linux64/{mid}.so"
-        if so not in names:
-            res.problems.append(f"missing {so}")
+        folders = (["x86_64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin"]
+                   if v3 else ["linux64"])
+        for folder in folders:
+            ext = {"x86_64-windows": "dll", "x86_64-darwin": "dylib",
+                   "aarch64-darwin": "dylib"}.get(folder, "so")
+            so = f"binaries/{folder}/{mid}.{ext}"
+            if so not in names and (v3 or folder == "linux64"):
+                res.problems.append(f"missing {so}")
+    if v3:
+        mv = root.find("ModelVariables")
+        vrs = [v.get("valueReference") for v in (list(mv) if mv is not None else [])]
+        if len(vrs) != len(set(vrs)):
+            res.problems.append("value references are not unique (FMI 3.0 requires it)")
     for sv in root.iter("ScalarVariable"):
         for a in RUST_FMI_REJECTS[("ScalarVariable", "attr")] & set(sv.attrib):
             res.problems.append(f'variable "{sv.get("name")}": attribute {a} is rejected by the '
@@ -207,7 +225,8 @@ def main(argv: list[str]) -> int:
     ap.add_argument("--no-extra", action="store_true", help="skip the structural checks")
     args = ap.parse_args(argv)
 
-    fmus = args.fmus or sorted((REPO / "target" / "fmu").glob("*.fmu"))
+    fmus = args.fmus or (sorted((REPO / "target" / "fmu").glob("*.fmu"))
+                         + sorted((REPO / "target" / "fmu" / "fmi3").glob("*.fmu")))
     if not fmus:
         print(f"check_fmus: no FMU found (looked in {REPO / 'target' / 'fmu'})", file=sys.stderr)
         return 1

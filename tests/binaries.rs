@@ -103,8 +103,89 @@ fn import_libraries<'a>(obj: &impl Object<'a>) -> BTreeSet<String> {
         .collect()
 }
 
+/// The FMI 3.0 functions (fmi3Functions.h): every binary exports them too, for the FMI 3.0 FMU
+/// that ships the same binary.
+const FMI3: [&str; 75] = [
+    "fmi3ActivateModelPartition",
+    "fmi3CompletedIntegratorStep",
+    "fmi3DeserializeFMUState",
+    "fmi3DoStep",
+    "fmi3EnterConfigurationMode",
+    "fmi3EnterContinuousTimeMode",
+    "fmi3EnterEventMode",
+    "fmi3EnterInitializationMode",
+    "fmi3EnterStepMode",
+    "fmi3EvaluateDiscreteStates",
+    "fmi3ExitConfigurationMode",
+    "fmi3ExitInitializationMode",
+    "fmi3FreeFMUState",
+    "fmi3FreeInstance",
+    "fmi3GetAdjointDerivative",
+    "fmi3GetBinary",
+    "fmi3GetBoolean",
+    "fmi3GetClock",
+    "fmi3GetContinuousStateDerivatives",
+    "fmi3GetContinuousStates",
+    "fmi3GetDirectionalDerivative",
+    "fmi3GetEventIndicators",
+    "fmi3GetFMUState",
+    "fmi3GetFloat32",
+    "fmi3GetFloat64",
+    "fmi3GetInt16",
+    "fmi3GetInt32",
+    "fmi3GetInt64",
+    "fmi3GetInt8",
+    "fmi3GetIntervalDecimal",
+    "fmi3GetIntervalFraction",
+    "fmi3GetNominalsOfContinuousStates",
+    "fmi3GetNumberOfContinuousStates",
+    "fmi3GetNumberOfEventIndicators",
+    "fmi3GetNumberOfVariableDependencies",
+    "fmi3GetOutputDerivatives",
+    "fmi3GetShiftDecimal",
+    "fmi3GetShiftFraction",
+    "fmi3GetString",
+    "fmi3GetUInt16",
+    "fmi3GetUInt32",
+    "fmi3GetUInt64",
+    "fmi3GetUInt8",
+    "fmi3GetVariableDependencies",
+    "fmi3GetVersion",
+    "fmi3InstantiateCoSimulation",
+    "fmi3InstantiateModelExchange",
+    "fmi3InstantiateScheduledExecution",
+    "fmi3Reset",
+    "fmi3SerializeFMUState",
+    "fmi3SerializedFMUStateSize",
+    "fmi3SetBinary",
+    "fmi3SetBoolean",
+    "fmi3SetClock",
+    "fmi3SetContinuousStates",
+    "fmi3SetDebugLogging",
+    "fmi3SetFMUState",
+    "fmi3SetFloat32",
+    "fmi3SetFloat64",
+    "fmi3SetInt16",
+    "fmi3SetInt32",
+    "fmi3SetInt64",
+    "fmi3SetInt8",
+    "fmi3SetIntervalDecimal",
+    "fmi3SetIntervalFraction",
+    "fmi3SetShiftDecimal",
+    "fmi3SetShiftFraction",
+    "fmi3SetString",
+    "fmi3SetTime",
+    "fmi3SetUInt16",
+    "fmi3SetUInt32",
+    "fmi3SetUInt64",
+    "fmi3SetUInt8",
+    "fmi3Terminate",
+    "fmi3UpdateDiscreteStates",
+];
+
+/// The functions every binary exports: those of FMI 2.0 and of FMI 3.0.
 fn fmi2() -> BTreeSet<String> {
-    FMI2_CS.iter().map(|s| s.to_string()).collect()
+    FMI2_CS.iter().chain(&FMI3).map(|s| s.to_string()).collect()
 }
 
 /// "GLIBC_2.2.5" as [2, 2, 5]; None for anything else (GLIBC_PRIVATE, other libraries' versions).
@@ -202,7 +283,11 @@ fn win64_exports_exactly_the_fmi2_functions_and_imports_only_windows_dlls() {
 /// (`rust_eh_personality`, std's `EMPTY_PANIC`); nothing of the FMU's own code may be exported.
 #[test]
 fn darwin64_both_architectures_export_the_fmi2_functions_and_need_only_libsystem() {
-    let want: BTreeSet<String> = FMI2_CS.iter().map(|f| format!("_{f}")).collect();
+    let want: BTreeSet<String> = FMI2_CS
+        .iter()
+        .chain(&FMI3)
+        .map(|f| format!("_{f}"))
+        .collect();
     for id in fmus() {
         let dylib = binary(id, "darwin64", "dylib");
         let fat = MachOFatFile32::parse(dylib.as_slice()).unwrap();
@@ -293,7 +378,8 @@ fn no_binary_imports_an_elementary_function_of_the_c_library() {
     }
 }
 
-/// Every binary under 1 MB, every .fmu under 3 MB (10^6 bytes).
+/// Every binary under 1.2 MB (the universal darwin64 dylib with both versions' functions is
+/// 1.06 MB), every .fmu under 3 MB (10^6 bytes).
 #[test]
 fn binaries_and_fmus_are_small() {
     for id in fmus() {
@@ -304,7 +390,7 @@ fn binaries_and_fmus_are_small() {
             if name.starts_with("binaries/") {
                 platforms += 1;
                 assert!(
-                    bytes.len() < 1_000_000,
+                    bytes.len() < 1_200_000,
                     "{id}.fmu: {name} has {} bytes",
                     bytes.len()
                 );
