@@ -378,8 +378,9 @@ fn no_binary_imports_an_elementary_function_of_the_c_library() {
     }
 }
 
-/// Every binary under 1.2 MB (the universal darwin64 dylib with both versions' functions is
-/// 1.06 MB), every .fmu under 3 MB (10^6 bytes).
+/// Every binary under 1 MB (10^6 bytes): the .so, the .dll, and each architecture of the
+/// universal2 .dylib (x86_64 and arm64, each a binary of its own; FMI 3.0 ships them in separate
+/// folders). The universal2 file holds the two, under 1.2 MB. Every .fmu under 3 MB.
 #[test]
 fn binaries_and_fmus_are_small() {
     for id in fmus() {
@@ -389,11 +390,21 @@ fn binaries_and_fmus_are_small() {
         for (name, bytes) in &files {
             if name.starts_with("binaries/") {
                 platforms += 1;
-                assert!(
-                    bytes.len() < 1_200_000,
-                    "{id}.fmu: {name} has {} bytes",
-                    bytes.len()
-                );
+                let slices = if name.ends_with(".dylib") {
+                    assert!(
+                        bytes.len() < 1_200_000,
+                        "{id}.fmu: {name} has {} bytes",
+                        bytes.len()
+                    );
+                    let fat = MachOFatFile32::parse(bytes.as_slice()).unwrap();
+                    let sizes = fat.arches().iter().map(|a| a.size() as usize).collect();
+                    sizes
+                } else {
+                    vec![bytes.len()]
+                };
+                for n in slices {
+                    assert!(n < 1_000_000, "{id}.fmu: {name} has a binary of {n} bytes");
+                }
             }
         }
         assert_eq!(platforms, 3, "{id}.fmu: binaries of 3 platforms");
