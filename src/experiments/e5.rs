@@ -8,7 +8,6 @@
 
 use crate::master::{Algorithm, Experiment, Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
-use crate::plot::{self, Panel, Series, COLORS};
 use crate::stance::{self, Actuator, Calibration, Trace};
 use anyhow::{anyhow, Result};
 use hill_physics::delay_pid::ControllerMode;
@@ -26,6 +25,8 @@ pub const STEP: f64 = 1e-3;
 /// 1 s; against h / 2 the reference moves by at most 8.7e-7 deg over the 18 cases (2.2e-8 deg
 /// in the 14 that stay upright; BENCHMARKS.md).
 pub const REFERENCE_STEP: f64 = 2.5e-4;
+/// The small initial tilt of the torque generator without feedback (deg).
+pub const TILT_DEG: f64 = 1e-3;
 pub const MODES: [(ControllerMode, &str, i32); 3] = [
     (ControllerMode::None, "none", 0),
     (ControllerMode::P, "P", 1),
@@ -185,8 +186,59 @@ pub struct CaseResult {
     pub actuator: Actuator,
     pub mode: &'static str,
     pub perturbation: &'static str,
+    /// The first [`STOP`] s of the co-simulation (the 20 s window of the table and the traces).
     pub cosim: Trace,
     pub reference: Trace,
+    /// The whole co-simulation of [`super::e5_status::LONG_STOP`] s.
+    pub long: Long,
+}
+
+/// A long co-simulation with what Fig. 4 plots.
+#[derive(Debug, Clone, Default)]
+pub struct Long {
+    pub t: Vec<f64>,
+    pub beta: Vec<f64>,
+    pub alpha: Vec<f64>,
+    /// The joint torque of the actuator (N m): ctrl.tau, or r (F_flexor - F_extensor) (P4).
+    pub torque: Vec<f64>,
+    /// The stimulations of flexor and extensor (empty for the torque generator).
+    pub u_flexor: Vec<f64>,
+    pub u_extensor: Vec<f64>,
+    pub toppled_at: Option<f64>,
+}
+
+impl Long {
+    fn of(r: &crate::master::RunResult, actuator: Actuator, r_moment: f64) -> Result<Self> {
+        let col = |n: &str| r.column(n).ok_or_else(|| anyhow!("{n} not recorded"));
+        let (torque, u_flexor, u_extensor) = match actuator {
+            Actuator::Torque => (col("ctrl.tau")?, Vec::new(), Vec::new()),
+            Actuator::Muscles => {
+                let (f, e) = (col("flexor.F_MTC")?, col("extensor.F_MTC")?);
+                let tau = f.iter().zip(&e).map(|(f, e)| r_moment * (f - e)).collect();
+                (tau, col("ctrl.u_flexor")?, col("ctrl.u_extensor")?)
+            }
+        };
+        Ok(Self {
+            t: r.times.clone(),
+            beta: col("pendulum.beta")?,
+            alpha: col("pendulum.alpha")?,
+            torque,
+            u_flexor,
+            u_extensor,
+            toppled_at: r.ended_early.as_ref().map(|(t, _)| *t),
+        })
+    }
+
+    /// The first `stop` s as a [`Trace`] (the rows a run to `stop` records).
+    fn window(&self, start: f64, stop: f64) -> Trace {
+        let n = ((stop - start) / STEP - 1e-9).ceil().max(0.0) as usize + 1;
+        let n = n.min(self.t.len());
+        Trace {
+            t: self.t[..n].to_vec(),
+            beta: self.beta[..n].to_vec(),
+            toppled_at: self.toppled_at.filter(|&t| t <= stop),
+        }
+    }
 }
 
 impl CaseResult {
@@ -199,19 +251,16 @@ impl CaseResult {
     }
 }
 
-fn trace_of(r: &crate::master::RunResult) -> Result<Trace> {
-    let beta = r
-        .column("pendulum.beta")
-        .ok_or_else(|| anyhow!("pendulum.beta not recorded"))?;
-    Ok(Trace {
-        t: r.times.clone(),
-        beta,
-        toppled_at: r.ended_early.as_ref().map(|(t, _)| *t),
-    })
+/// The co-simulation, or the reference.
+enum Run {
+    Cosim(Long),
+    Reference(Trace),
 }
 
 /// Run all 18 cases (co-simulation through the FMUs, and the reference), on all cores: the 18
 /// co-simulations share one [`Prepared`] per experiment file, each run with its own instances.
+/// The co-simulations run to [`super::e5_status::LONG_STOP`] (the files' stop time raised in
+/// memory; the first [`STOP`] s are the rows a run to STOP records), the references to STOP.
 pub fn simulate(
     root: &Path,
     fmu_dir: &Path,
@@ -221,7 +270,11 @@ pub fn simulate(
     const ACTUATORS: [Actuator; 2] = [Actuator::Torque, Actuator::Muscles];
     let preps = ACTUATORS
         .iter()
-        .map(|&a| Prepared::new(Loaded::from_file(&experiment_path(root, a))?, fmu_dir))
+        .map(|&a| {
+            let mut loaded = Loaded::from_file(&experiment_path(root, a))?;
+            loaded.exp.stop = super::e5_status::LONG_STOP;
+            Prepared::new(loaded, fmu_dir)
+        })
         .collect::<Result<Vec<_>>>()?;
     let points: Vec<_> = preps.iter().map(Prepared::points).collect();
     // Largest first (muscle references, muscle co-simulations, then the torque runs).
@@ -231,25 +284,25 @@ pub fn simulate(
             jobs.extend((0..points[a].len()).map(|k| (a, k, reference)));
         }
     }
-    let traces = crate::par::map(&jobs, |&(a, k, reference)| -> Result<Trace> {
+    let traces = crate::par::map(&jobs, |&(a, k, reference)| -> Result<Run> {
         let (mode, mname, _) = MODES[k / 3];
         let (pert, pname) = PERTURBATIONS[k % 3];
         if reference {
             // Sampled at the 1 ms communication points.
             let every = (STEP / REFERENCE_STEP).round() as usize;
-            stance::reference(
+            Ok(Run::Reference(stance::reference(
                 &stance::e5_setup(ACTUATORS[a], mode, pert, cal),
                 STOP,
                 REFERENCE_STEP,
                 every,
-            )
+            )?))
         } else {
-            let t = trace_of(&preps[a].run(&points[a][k].1)?)?;
+            let t = Long::of(&preps[a].run(&points[a][k].1)?, ACTUATORS[a], cal.r_moment)?;
             progress(&format!("{:?} {mname} {pname}", ACTUATORS[a]));
-            Ok(t)
+            Ok(Run::Cosim(t))
         }
     });
-    let mut by_job: BTreeMap<(usize, usize, bool), Trace> = BTreeMap::new();
+    let mut by_job: BTreeMap<(usize, usize, bool), Run> = BTreeMap::new();
     for (job, t) in jobs.iter().zip(traces) {
         by_job.insert(*job, t?);
     }
@@ -257,29 +310,31 @@ pub fn simulate(
     for (a, &actuator) in ACTUATORS.iter().enumerate() {
         for k in 0..points[a].len() {
             let (cosim, reference) = (by_job.remove(&(a, k, false)), by_job.remove(&(a, k, true)));
-            let (Some(cosim), Some(reference)) = (cosim, reference) else {
+            let (Some(Run::Cosim(long)), Some(Run::Reference(reference))) = (cosim, reference)
+            else {
                 continue;
             };
             out.push(CaseResult {
                 actuator,
                 mode: MODES[k / 3].1,
                 perturbation: PERTURBATIONS[k % 3].1,
-                cosim,
+                cosim: long.window(0.0, STOP),
                 reference,
+                long,
             });
         }
     }
     Ok(out)
 }
 
-/// Whether actuator a did better than b: it stayed upright where b toppled, or both stayed and
-/// its peak |beta| is smaller.
+/// The 20 s rule: actuator a did better than b when it stayed upright where b toppled, or both
+/// stayed upright and its peak |beta| is smaller. Both toppled: neither did better (toppling
+/// later is not better). The verdicts by stability are those of [`super::e5_verdict`].
 fn better(a: &Trace, b: &Trace) -> bool {
     match (a.toppled_at, b.toppled_at) {
         (None, Some(_)) => true,
         (None, None) => a.peak_abs() < b.peak_abs(),
-        (Some(ta), Some(tb)) => ta > tb,
-        (Some(_), None) => false,
+        (Some(_), _) => false,
     }
 }
 
@@ -374,9 +429,16 @@ pub fn robustness_on(
     Ok(rows)
 }
 
-/// What [`run`] returns: the Markdown, the calibration, the verdicts on claims 3-5, and the same
-/// verdicts at the calibration of every moment arm of the grid (the robustness check).
-pub type Outcome = (String, Calibration, Claims, Vec<(Calibration, Claims)>);
+/// What [`run`] returns: the Markdown, the calibration, the 20 s verdicts on claims 3-5, the same
+/// verdicts at the calibration of every moment arm of the grid (the robustness check), and the
+/// verdicts by stability ([`super::e5_verdict`]).
+pub type Outcome = (
+    String,
+    Calibration,
+    Claims,
+    Vec<(Calibration, Claims)>,
+    super::e5_verdict::Decided,
+);
 
 /// Run E5 and write its outputs; returns the Markdown, the calibration and the verdicts on claims 3-5.
 pub fn run(
@@ -488,7 +550,7 @@ pub fn run(
     let _ = writeln!(md, "\nCoupling error of the 1 ms Gauss-Seidel co-simulation against the monolithic reference ({} ms Dormand-Prince steps on the coupled ODE, the delayed measurement Hermite-interpolated from its own trajectory): largest {worst_pct:.2} % of the reference's peak |beta| (target 1 %).\n", REFERENCE_STEP * 1e3);
     let _ = writeln!(
         md,
-        "The paper's claims (decided as in docs/experiments.md) with the calibrated parameters:\n"
+        "The paper's claims by the 20 s rule (the verdicts by stability follow below) with the calibrated parameters:\n"
     );
     let _ = writeln!(
         md,
@@ -528,16 +590,17 @@ pub fn run(
         }
     }
     let _ = writeln!(md, "
-  \"Better\" means: upright where the other toppled, or both upright with the smaller peak |beta|, or both toppled and later.");
-    // The unstable equilibrium of the torque generator without feedback.
-    let mut tilt = stance::e5_setup(
-        Actuator::Torque,
-        ControllerMode::None,
-        Perturbation::Ramp,
-        &cal,
-    );
-    tilt.pendulum.theta_start = 1e-3_f64.to_radians();
-    let tr = stance::in_process(&tilt, STOP, STEP, true)?;
+  \"Better\" (20 s rule) means: upright at 20 s where the other toppled, or both upright with the smaller peak |beta|; both toppled: neither. It counts a loop that grows or topples after 20 s as upright; the verdicts by stability below do not.");
+    // The unstable equilibrium of the torque generator without feedback: from a small tilt, per
+    // perturbation, in-process (the FMUs' coupling), over the long run.
+    let tilts = crate::par::map(&PERTURBATIONS, |&(pert, _)| {
+        let mut tilt = stance::e5_setup(Actuator::Torque, ControllerMode::None, pert, &cal);
+        tilt.pendulum.theta_start = TILT_DEG.to_radians();
+        stance::in_process(&tilt, super::e5_status::LONG_STOP, STEP, true)
+    })
+    .into_iter()
+    .collect::<Result<Vec<Trace>>>()?;
+    let tr = &tilts[0];
     let _ = writeln!(
         md,
         "\nThe torque generator without feedback sits on the unstable upright equilibrium: the foot perturbation reaches it only through \
@@ -587,50 +650,41 @@ pub fn run(
         ]);
     }
     write_atomic(out, "e5_robustness.csv", &rcsv.into_bytes())?;
-    // Figure: rows none / P / PID, columns ramp / 1 Hz / 0.1 Hz.
-    let mut panels = Vec::new();
-    for (_, mname, _) in MODES {
-        for (_, pname) in PERTURBATIONS {
-            let mut series = Vec::new();
-            for (i, act) in [Actuator::Torque, Actuator::Muscles].iter().enumerate() {
-                if let Some(r) = results
-                    .iter()
-                    .find(|r| r.actuator == *act && r.mode == mname && r.perturbation == pname)
-                {
-                    let xy = r
-                        .cosim
-                        .t
-                        .iter()
-                        .zip(&r.cosim.beta)
-                        .step_by(10)
-                        .map(|(t, b)| (*t, b.to_degrees()))
-                        .collect();
-                    let label = format!(
-                        "{act:?}{}",
-                        r.cosim
-                            .toppled_at
-                            .map_or(String::new(), |t| format!(" (toppled {t:.2} s)"))
-                    );
-                    series.push(Series {
-                        label,
-                        xy,
-                        color: COLORS[i],
-                        points: false,
-                    });
-                }
-            }
-            panels.push(Panel {
-                title: format!("{mname} / {pname}"),
-                x_label: "t [s]".into(),
-                y_label: "beta [deg]".into(),
-                series,
-            });
-        }
-    }
-    plot::grid(out, "fig4_beta_grid", 3, 3, &panels)?;
-    let _ = writeln!(md, "\nFigure: `fig4_beta_grid.png` / `.svg` (rows: no feedback, P, PID; columns: ramp, 1 Hz, 0.1 Hz). Table: `e5_table.csv`; traces: `e5_traces/`.");
+    // Verdicts by stability: the linear verdicts and the statuses of the long runs.
+    let runs: Vec<_> = results
+        .iter()
+        .map(|r| {
+            let sim = super::e5_verdict::classify_long(&r.long, r.perturbation);
+            (r.actuator, r.mode, r.perturbation, Some(sim))
+        })
+        .collect();
+    let decided = super::e5_verdict::decide(&cal, 0.1, &runs)?;
+    let (table, scsv) = super::e5_verdict::table(&decided);
+    write_atomic(out, "e5_status.csv", &scsv.into_bytes())?;
+    let _ = writeln!(
+        md,
+        "\n### Claims 3-5 by stability ({} s runs)\n\nCriterion: {}. The simulated status is `settled`, `growing` or `toppled` (`src/experiments/e5_status.rs`); the residual is beta(t) - beta(t - T), T = 1 s (ramp, 1 Hz) or 10 s (0.1 Hz), the part of the response that does not repeat with the forcing. The torque generator without feedback is simulated exactly upright, where it never moves (`settled` at the unstable equilibrium; the linear verdict decides).\n\n{table}",
+        super::e5_status::LONG_STOP,
+        super::e5_verdict::CRITERION
+    );
+    let dc = decided.claims;
+    let _ = writeln!(
+        md,
+        "- 3. {}: **{}** (20 s rule: {}).\n- 4. {}: **{}** (20 s rule: {}).\n- 5. {}: **{}** (20 s rule: {}).",
+        super::e5_verdict::numbers(&decided, 3),
+        yes(dc.c3),
+        yes(c.c3),
+        super::e5_verdict::numbers(&decided, 4),
+        yes(dc.c4),
+        yes(c.c4),
+        super::e5_verdict::numbers(&decided, 5),
+        yes(dc.c5),
+        yes(c.c5)
+    );
+    super::e5_fig4::write(out, &results, &tilts, &cal)?;
+    let _ = writeln!(md, "\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", super::e5_status::LONG_STOP);
     write_atomic(out, "e5_fig4.md", md.as_bytes())?;
-    Ok((md, cal, c, rob))
+    Ok((md, cal, c, rob, decided))
 }
 
 #[cfg(test)]

@@ -40,7 +40,7 @@ pub fn reproduce(
         fmu_dir,
         out,
     )?;
-    let (e5_md, cal, claims, rob) = super::e5::run(root, fmu_dir, out, progress)?;
+    let (e5_md, cal, claims, rob, decided) = super::e5::run(root, fmu_dir, out, progress)?;
 
     let dev = super::e4::max_rel_dev(&e4_points);
     let (ta, tb, _) = e3.theory;

@@ -38,6 +38,7 @@
 
 pub mod collocation;
 pub mod dde;
+pub mod delay;
 pub mod loops;
 pub mod muscle_lin;
 pub mod report;

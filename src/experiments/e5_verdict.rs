@@ -1,0 +1,401 @@
+//! Claims 3-5 of the paper (docs/experiments.md) decided by stability.
+//!
+//! A loop (actuator, controller) with one perturbation is **stable** when both
+//! - its linearization at the upright is asymptotically stable: the rightmost characteristic root
+//!   has a negative real part ([`crate::stability`]; for the muscle pair on every branch
+//!   combination of the force-velocity kink, the worst root decides), and
+//! - the simulated run of [`super::e5_status::LONG_STOP`] s is `settled`
+//!   ([`super::e5_status::classify`]).
+//!
+//! [`better`]: a is better than b when a is stable and b is not, or both are stable and a has the
+//! smaller peak |beta| over the long run. A toppled or growing loop is never better, also not
+//! when it topples later than the other.
+//!
+//! - Claim 3 holds when the muscle pair without feedback is stable for all three perturbations.
+//! - Claim 4 holds when with P the muscle pair is better than the torque generator for all three.
+//! - Claim 5 holds when with PID the torque generator is better than the muscle pair for all three.
+
+use super::e5::Claims;
+use super::e5_status::{classify, lag, Classified, Status, LONG_STOP};
+use crate::output::Csv;
+use crate::stability::report::format_root;
+use crate::stability::{self, Options, C64};
+use crate::stance::{paper_controller, Actuator, Calibration};
+use anyhow::Result;
+use hill_physics::delay_pid::{ControllerMode, DelayPidParams};
+use hill_physics::muscle::MuscleParams;
+use hill_physics::pendulum::{PendulumParams, Perturbation};
+use std::fmt::Write;
+
+/// The linear verdict of one loop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Linear {
+    /// The rightmost root (for the muscles: of the worst branch combination).
+    pub root: C64,
+    /// Its real part (1/s).
+    pub abscissa: f64,
+    /// For the muscles: the name of the worst branch combination ("-" for the torque generator).
+    pub branch: &'static str,
+}
+
+impl Linear {
+    pub fn stable(&self) -> bool {
+        stability::Verdict::of(self.abscissa) == stability::Verdict::Stable
+    }
+}
+
+/// The pendulum of the calibration (moment arm and l_MTC0; the rest the defaults).
+pub fn pendulum_of(cal: &Calibration) -> PendulumParams {
+    PendulumParams {
+        r_moment: cal.r_moment,
+        l_mtc0: cal.l_mtc0,
+        ..PendulumParams::default()
+    }
+}
+
+/// The linear verdict of the loop with the controller `c` (its delay, gains, u0, stim_gain).
+pub fn linear_of(actuator: Actuator, cal: &Calibration, c: &DelayPidParams) -> Result<Linear> {
+    let pend = pendulum_of(cal);
+    let opt = Options::default();
+    Ok(match actuator {
+        Actuator::Torque => {
+            let s = stability::torque_loop(&pend, c, &opt)?;
+            Linear {
+                root: s.rightmost(),
+                abscissa: s.abscissa(),
+                branch: "-",
+            }
+        }
+        Actuator::Muscles => {
+            let ms = stability::muscle_loop(&pend, &MuscleParams::default(), c, &opt)?;
+            let (name, worst) = ms
+                .branches()
+                .into_iter()
+                .fold(
+                    None::<(&'static str, &stability::Spectrum)>,
+                    |acc, (n, s)| match acc {
+                        Some((_, w)) if w.abscissa() >= s.abscissa() => acc,
+                        _ => Some((n, s)),
+                    },
+                )
+                .unwrap_or(("concentric", &ms.concentric));
+            Linear {
+                root: worst.rightmost(),
+                abscissa: worst.abscissa(),
+                branch: name,
+            }
+        }
+    })
+}
+
+/// The linear verdict at the paper's gains (Fig. 4 caption) for `mode`, delay `delay`.
+pub fn linear(
+    actuator: Actuator,
+    mode: ControllerMode,
+    cal: &Calibration,
+    delay: f64,
+) -> Result<Linear> {
+    linear_of(actuator, cal, &paper_controller(actuator, mode, delay, cal))
+}
+
+/// One loop with one perturbation: its linear verdict and its simulated status (None: not
+/// simulated, as for a linearly unstable loop of the calibration grid, which is not stable
+/// whatever the simulation gives).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Judged {
+    pub linear: Linear,
+    pub sim: Option<Classified>,
+}
+
+impl Judged {
+    /// Linearly stable and simulated `settled` (module doc).
+    pub fn stable(&self) -> bool {
+        self.linear.stable() && self.sim.is_some_and(|s| s.status == Status::Settled)
+    }
+
+    /// "stable", or what fails: "linearly unstable", "toppled at 12.3 s", "growing" (both if both).
+    pub fn verdict(&self) -> String {
+        if self.stable() {
+            return "stable".into();
+        }
+        let mut why = Vec::new();
+        if !self.linear.stable() {
+            why.push("linearly unstable".to_string());
+        }
+        match self.sim.map(|s| (s.status, s.toppled_at)) {
+            Some((Status::Toppled, Some(t))) => why.push(format!("toppled at {t:.1} s")),
+            Some((Status::Settled, _)) => why.push("settled in simulation".into()),
+            Some((s, _)) => why.push(s.name().into()),
+            None => why.push("not simulated".into()),
+        }
+        why.join(", ")
+    }
+
+    /// Peak |beta| of the simulated run (rad; infinity when not simulated).
+    pub fn peak(&self) -> f64 {
+        self.sim.map_or(f64::INFINITY, |s| s.peak)
+    }
+}
+
+/// a is better than b (module doc).
+pub fn better(a: &Judged, b: &Judged) -> bool {
+    a.stable() && (!b.stable() || a.peak() < b.peak())
+}
+
+/// The verdicts on claims 3-5 from the judged loops `get(actuator, mode, perturbation)`.
+pub fn claims(get: &dyn Fn(Actuator, &str, &str) -> Option<Judged>) -> Claims {
+    let all = |f: &dyn Fn(&str) -> bool| super::e5::PERTURBATIONS.iter().all(|(_, p)| f(p));
+    let pair = |mode: &str, p: &str| {
+        (
+            get(Actuator::Muscles, mode, p),
+            get(Actuator::Torque, mode, p),
+        )
+    };
+    Claims {
+        c3: all(&|p| get(Actuator::Muscles, "none", p).is_some_and(|j| j.stable())),
+        c4: all(&|p| matches!(pair("P", p), (Some(m), Some(t)) if better(&m, &t))),
+        c5: all(&|p| matches!(pair("PID", p), (Some(m), Some(t)) if better(&t, &m))),
+    }
+}
+
+/// The criterion in words, for the report.
+pub const CRITERION: &str = "a loop is stable when its linearization at the upright has its \
+rightmost root in Re s < 0 (muscles: on every branch combination of the force-velocity kink) and \
+its simulated 60 s run settles (the peak of the non-repeating residual beta(t) - beta(t - T) in \
+the last 10 s below that in 10-20 s); a stable loop is better than an unstable one, and of two \
+stable loops the one with the smaller peak |beta| is better; a toppled or growing loop is never \
+better";
+
+/// One judged case of E5.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Case {
+    pub actuator: Actuator,
+    pub mode: &'static str,
+    pub perturbation: &'static str,
+    pub judged: Judged,
+}
+
+/// The judged cases of one study and the claims they decide.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decided {
+    pub cases: Vec<Case>,
+    pub claims: Claims,
+}
+
+impl Decided {
+    pub fn get(&self, a: Actuator, mode: &str, p: &str) -> Option<&Case> {
+        self.cases
+            .iter()
+            .find(|c| c.actuator == a && c.mode == mode && c.perturbation == p)
+    }
+}
+
+/// The perturbation of a name of [`super::e5::PERTURBATIONS`].
+pub fn perturbation(name: &str) -> Perturbation {
+    super::e5::PERTURBATIONS
+        .iter()
+        .find(|(_, n)| *n == name)
+        .map_or(Perturbation::Ramp, |(p, _)| *p)
+}
+
+/// The mode of a name of [`super::e5::MODES`].
+pub fn mode(name: &str) -> ControllerMode {
+    super::e5::MODES
+        .iter()
+        .find(|(_, n, _)| *n == name)
+        .map_or(ControllerMode::None, |(m, _, _)| *m)
+}
+
+/// Judge simulated runs `(actuator, mode, perturbation, run)` at the calibration `cal` with the
+/// controller delay `delay`: the linear verdict of each (actuator, mode) once, the status of each
+/// run ([`classify`]); `None` runs are not simulated.
+pub fn decide(
+    cal: &Calibration,
+    delay: f64,
+    runs: &[(Actuator, &'static str, &'static str, Option<Classified>)],
+) -> Result<Decided> {
+    let mut lin: Vec<(Actuator, &str, Linear)> = Vec::new();
+    let mut cases = Vec::new();
+    for &(a, m, p, sim) in runs {
+        let l = match lin.iter().find(|x| x.0 == a && x.1 == m) {
+            Some(x) => x.2,
+            None => {
+                let l = linear(a, mode(m), cal, delay)?;
+                lin.push((a, m, l));
+                l
+            }
+        };
+        cases.push(Case {
+            actuator: a,
+            mode: m,
+            perturbation: p,
+            judged: Judged { linear: l, sim },
+        });
+    }
+    let c = claims(&|a, m, p| {
+        cases
+            .iter()
+            .find(|c| c.actuator == a && c.mode == m && c.perturbation == p)
+            .map(|c| c.judged)
+    });
+    Ok(Decided { cases, claims: c })
+}
+
+/// The status of a long co-simulation (module doc of [`super::e5_status`]).
+pub fn classify_long(long: &super::e5::Long, p: &str) -> Classified {
+    classify(&long.t, &long.beta, long.toppled_at, lag(perturbation(p)))
+}
+
+fn deg(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.3}", x.to_degrees())
+    } else {
+        "-".into()
+    }
+}
+
+/// The table of the judged cases (Markdown) and its CSV.
+pub fn table(d: &Decided) -> (String, Csv) {
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "| actuator | controller | perturbation | rightmost root [1/s] (branch) | simulated {LONG_STOP} s | residual peak 10-20 s / last 10 s [deg] | envelope rate [1/s] | peak abs beta [deg] | verdict |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    let mut csv = Csv::new(&[
+        "actuator",
+        "controller",
+        "perturbation",
+        "rightmost_re",
+        "rightmost_im",
+        "branch",
+        "linear_stable",
+        "status",
+        "toppled_at_s",
+        "residual_early_deg",
+        "residual_late_deg",
+        "envelope_rate_per_s",
+        "peak_abs_beta_deg",
+        "stable",
+    ]);
+    for c in &d.cases {
+        let (j, l) = (&c.judged, &c.judged.linear);
+        let sim = j.sim;
+        let status = sim.map_or("not simulated".to_string(), |s| match s.toppled_at {
+            Some(t) => format!("toppled at {t:.2} s"),
+            None => s.status.name().to_string(),
+        });
+        let f = |g: fn(&Classified) -> f64| sim.map_or(f64::NAN, |s| g(&s));
+        let _ = writeln!(
+            md,
+            "| {:?} | {} | {} | {} ({}) | {} | {} / {} | {} | {} | {} |",
+            c.actuator,
+            c.mode,
+            c.perturbation,
+            format_root(l.root),
+            l.branch,
+            status,
+            deg(f(|s| s.early)),
+            deg(f(|s| s.late)),
+            if f(|s| s.rate).is_finite() {
+                format!("{:+.4}", f(|s| s.rate))
+            } else {
+                "-".into()
+            },
+            deg(j.peak()),
+            j.verdict()
+        );
+        csv.row(&[
+            format!("{:?}", c.actuator),
+            c.mode.into(),
+            c.perturbation.into(),
+            format!("{:.6}", l.root.re),
+            format!("{:.6}", l.root.im.abs()),
+            l.branch.into(),
+            l.stable().to_string(),
+            sim.map_or("not_simulated", |s| s.status.name()).into(),
+            sim.and_then(|s| s.toppled_at)
+                .map_or(String::new(), |t| format!("{t:.3}")),
+            format!("{:.6e}", f(|s| s.early).to_degrees()),
+            format!("{:.6e}", f(|s| s.late).to_degrees()),
+            format!("{:.6}", f(|s| s.rate)),
+            format!("{:.6}", j.peak().to_degrees()),
+            j.stable().to_string(),
+        ]);
+    }
+    (md, csv)
+}
+
+/// The numbers behind claim `n` (3, 4 or 5) in one line.
+pub fn numbers(d: &Decided, n: usize) -> String {
+    let line = |a: Actuator, m: &str| -> String {
+        let per: Vec<String> = super::e5::PERTURBATIONS
+            .iter()
+            .filter_map(|(_, p)| d.get(a, m, p).map(|c| (p, c)))
+            .map(|(p, c)| {
+                let j = &c.judged;
+                if j.stable() {
+                    format!("{p} stable, peak {} deg", deg(j.peak()))
+                } else {
+                    format!("{p} {}", j.verdict())
+                }
+            })
+            .collect();
+        let root = d
+            .get(a, m, "ramp")
+            .map_or(String::new(), |c| format_root(c.judged.linear.root));
+        format!("{a:?} {m}: root {root}; {}", per.join("; "))
+    };
+    match n {
+        3 => line(Actuator::Muscles, "none"),
+        4 => format!(
+            "{} / {}",
+            line(Actuator::Muscles, "P"),
+            line(Actuator::Torque, "P")
+        ),
+        _ => format!(
+            "{} / {}",
+            line(Actuator::Torque, "PID"),
+            line(Actuator::Muscles, "PID")
+        ),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn judged(abscissa: f64, status: Status, peak: f64) -> Judged {
+        Judged {
+            linear: Linear {
+                root: C64::new(abscissa, 0.0),
+                abscissa,
+                branch: "-",
+            },
+            sim: Some(Classified {
+                status,
+                early: 1.0,
+                late: 0.5,
+                rate: -0.01,
+                toppled_at: (status == Status::Toppled).then_some(5.0),
+                peak,
+            }),
+        }
+    }
+
+    #[test]
+    fn a_toppled_or_growing_loop_is_never_better() {
+        let late = judged(0.2, Status::Toppled, 0.5);
+        let early = judged(0.5, Status::Toppled, 0.5);
+        assert!(!better(&late, &early), "toppling later is not better");
+        let growing = judged(0.1, Status::Growing, 0.01);
+        let stable = judged(-0.1, Status::Settled, 0.2);
+        assert!(!better(&growing, &stable) && better(&stable, &growing));
+        // Settled in simulation but linearly unstable (e.g. exactly upright): not stable.
+        let upright = judged(3.2, Status::Settled, 0.0);
+        assert!(!upright.stable() && better(&stable, &upright));
+        // Two stable loops: the smaller peak wins.
+        let small = judged(-0.01, Status::Settled, 0.1);
+        assert!(better(&small, &stable) && !better(&stable, &small));
+    }
+}
