@@ -5,6 +5,8 @@ pub mod e2;
 pub mod e3;
 pub mod e4;
 pub mod e5;
+pub mod e5_calgrid;
+pub mod e5_delay;
 pub mod e5_fig4;
 pub mod e5_status;
 pub mod e5_verdict;

@@ -1,0 +1,415 @@
+//! The feedback delay swept from 0 to 0.3 s (E5; the paper: the muscle "copes better with the
+//! 0.1 s delay"), from the linear analysis ([`crate::stability::delay`]), with simulated spot
+//! checks through the FMUs.
+//!
+//! Per actuator and controller: the fraction of stable gains in the E6 gain ranges
+//! (`experiments/e6_gains_*.json`; coarse: P every 2nd Kp of the file, PID every 5th Kp x every
+//! 5th Kd with the paper's Ki) at each delay of [`delays`], the largest grid delay with a stable
+//! gain, and the critical delay of the paper's gains (bisected to 1e-5 s). Collocation N = 12
+//! (against N = 24 the verdicts agree, `stability::delay` tests). Spot checks: the paper's gains
+//! at half their critical delay and 0.05 s beyond it, ramp, [`LONG_STOP`] s through the FMUs.
+
+use super::e5::experiment_path;
+use super::e5_status::{classify, lag, Status, LONG_STOP};
+use super::e5_verdict::pendulum_of;
+use crate::figures::{self, Layout, Line, Panel};
+use crate::master::{Loaded, Prepared, Value};
+use crate::output::{write_atomic, Csv};
+use crate::plot::COLORS;
+use crate::stability::delay::{critical_delay, is_stable, stable_fraction, Plant};
+use crate::stability::Options;
+use crate::stance::{paper_controller, Actuator, Calibration};
+use anyhow::{anyhow, Result};
+use hill_physics::delay_pid::ControllerMode;
+use hill_physics::muscle::MuscleParams;
+use hill_physics::pendulum::Perturbation;
+use std::collections::BTreeMap;
+use std::fmt::Write;
+use std::path::Path;
+
+/// The delays of the sweep: 0, 0.025, ..., 0.3 s.
+pub fn delays() -> Vec<f64> {
+    (0..=12).map(|k| 0.025 * k as f64).collect()
+}
+
+/// [`delays`] in words.
+pub const DELAYS: &str = "0, 0.025, ..., 0.3 s";
+
+/// The collocation of the sweep.
+pub fn options() -> Options {
+    Options {
+        collocation: 12,
+        ..Options::default()
+    }
+}
+
+const LOOPS: [(Actuator, ControllerMode, &str); 4] = [
+    (Actuator::Torque, ControllerMode::P, "P"),
+    (Actuator::Torque, ControllerMode::Pid, "PID"),
+    (Actuator::Muscles, ControllerMode::P, "P"),
+    (Actuator::Muscles, ControllerMode::Pid, "PID"),
+];
+
+/// Every `stride`-th value of the sweep variable `name` of an E6 gain file.
+fn range(root: &Path, file: &str, name: &str, stride: usize) -> Result<Vec<f64>> {
+    let loaded = Loaded::from_file(&root.join("experiments").join(file))?;
+    let values = loaded
+        .exp
+        .sweep
+        .get(name)
+        .ok_or_else(|| anyhow!("{file} sweeps no {name}"))?;
+    Ok(values
+        .iter()
+        .step_by(stride)
+        .filter_map(|v| match v {
+            Value::Number(x) => Some(*x),
+            Value::Bool(_) => None,
+        })
+        .collect())
+}
+
+/// One row of the sweep.
+#[derive(Debug, Clone, Copy)]
+struct Row {
+    loop_: usize,
+    delay: f64,
+    stable: usize,
+    points: usize,
+    /// Rightmost real part at the paper's gains (worst muscle branch).
+    paper: f64,
+}
+
+/// Run the sweep, write `e5_delay_sweep.csv`, `e5_delay_critical.csv` and `fig5_delay_sweep`;
+/// returns the report's paragraph.
+pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result<String> {
+    let pend = pendulum_of(cal);
+    let m = MuscleParams::default();
+    let opt = options();
+    let kp = |a: Actuator, stride| match a {
+        Actuator::Torque => range(root, "e6_gains_torque.json", "ctrl.Kp", stride),
+        Actuator::Muscles => range(root, "e6_gains_muscles.json", "ctrl.Kp", stride),
+    };
+    let kd = |a: Actuator| match a {
+        Actuator::Torque => range(root, "e6_gains_torque.json", "ctrl.Kd", 5),
+        Actuator::Muscles => range(root, "e6_gains_muscles.json", "ctrl.Kd", 5),
+    };
+    let plant = |a: Actuator| match a {
+        Actuator::Torque => Plant::Torque(&pend),
+        Actuator::Muscles => Plant::Muscles(&pend, &m),
+    };
+    let ds = delays();
+    let mut rows = Vec::new();
+    let mut grids = Vec::new();
+    for (li, &(a, mode, _)) in LOOPS.iter().enumerate() {
+        let (kps, kds) = if mode == ControllerMode::P {
+            (kp(a, 2)?, Vec::new())
+        } else {
+            (kp(a, 5)?, kd(a)?)
+        };
+        let base = paper_controller(a, mode, 0.1, cal);
+        for &d in &ds {
+            let (stable, points) = stable_fraction(plant(a), &base, mode, d, &kps, &kds, &opt)?;
+            let paper = super::e5_verdict::linear(a, mode, cal, d)?.abscissa;
+            rows.push(Row {
+                loop_: li,
+                delay: d,
+                stable,
+                points,
+                paper,
+            });
+        }
+        grids.push((kps, kds));
+    }
+    let mut csv = Csv::new(&[
+        "actuator",
+        "controller",
+        "delay_s",
+        "stable_points",
+        "points",
+        "stable_fraction",
+        "paper_gains_rightmost_re",
+    ]);
+    for r in &rows {
+        let (a, _, name) = LOOPS[r.loop_];
+        csv.row(&[
+            format!("{a:?}"),
+            name.into(),
+            format!("{:.3}", r.delay),
+            r.stable.to_string(),
+            r.points.to_string(),
+            format!("{:.4}", r.stable as f64 / r.points.max(1) as f64),
+            format!("{:.6}", r.paper),
+        ]);
+    }
+    write_atomic(out, "e5_delay_sweep.csv", &csv.into_bytes())?;
+    // Critical delays.
+    let mut crit = Vec::new();
+    for (li, &(a, mode, _)) in LOOPS.iter().enumerate() {
+        let any = rows
+            .iter()
+            .filter(|r| r.loop_ == li && r.stable > 0)
+            .map(|r| r.delay)
+            .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
+        let paper = critical_delay(&ds, |d| {
+            is_stable(plant(a), &paper_controller(a, mode, d, cal), &opt)
+        })?;
+        crit.push((any, paper));
+    }
+    let mut ccsv = Csv::new(&[
+        "actuator",
+        "controller",
+        "largest_grid_delay_with_a_stable_gain_s",
+        "paper_gains_critical_delay_s",
+    ]);
+    let fmt = |x: Option<f64>| x.map_or("none".to_string(), |d| format!("{d:.4}"));
+    for (li, (any, paper)) in crit.iter().enumerate() {
+        let (a, _, name) = LOOPS[li];
+        ccsv.row(&[format!("{a:?}"), name.into(), fmt(*any), fmt(*paper)]);
+    }
+    write_atomic(out, "e5_delay_critical.csv", &ccsv.into_bytes())?;
+    let spots = spot_checks(root, fmu_dir, cal, &crit)?;
+    figure(out, &rows)?;
+    // The paragraph.
+    let frac = |li: usize, d: f64| {
+        rows.iter()
+            .find(|r| r.loop_ == li && (r.delay - d).abs() < 1e-9)
+            .map_or(f64::NAN, |r| {
+                100.0 * r.stable as f64 / r.points.max(1) as f64
+            })
+    };
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## The delay (E5): \"copes better with the 0.1 s delay\"\n\n\
+         The loops of E5 linearized at the upright with the feedback delay swept over {DELAYS} \
+         (`src/stability/delay.rs`, collocation N = {}): the share of stable gains in the E6 gain ranges (coarse grids: \
+         P {} Kp values, Kd = 0; PID {} x {} Kp x Kd values with the paper's Ki; torque Kp 0-2000 N m/rad, Kd 0-1000 N m s/rad; \
+         muscles Kp 0-4 /rad, Kd 0-2 s/rad through stim_gain {:.4}), the largest grid delay with a stable gain, and the critical \
+         delay of the paper's gains. CSV: `e5_delay_sweep.csv`, `e5_delay_critical.csv`; figure `fig5_delay_sweep.png` / `.svg`.\n",
+        opt.collocation,
+        grids[0].0.len(),
+        grids[1].0.len(),
+        grids[1].1.len(),
+        cal.stim_gain
+    );
+    let _ = writeln!(
+        md,
+        "| actuator | controller | stable gains at 0 / 0.1 / 0.2 / 0.3 s | largest grid delay with a stable gain [s] | critical delay of the paper's gains [s] |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for (li, (any, paper)) in crit.iter().enumerate() {
+        let (a, _, name) = LOOPS[li];
+        let _ = writeln!(
+            md,
+            "| {a:?} | {name} | {:.0} % / {:.0} % / {:.0} % / {:.0} % | {} | {} |",
+            frac(li, 0.0),
+            frac(li, 0.1),
+            frac(li, 0.2),
+            frac(li, 0.3),
+            fmt(*any),
+            fmt(*paper)
+        );
+    }
+    let pick = |li: usize| crit[li].1.unwrap_or(0.0);
+    let _ = writeln!(
+        md,
+        "\nAt 0.1 s: with P the torque generator has no stable gain ({:.0} %; the delayed P loop J theta'' = m g h theta - Kp theta(t - tau) is unstable for every tau > 0), the muscle pair {:.0} % of its Kp range; with PID the torque generator {:.0} %, the muscle pair {:.0} % of the Kp x Kd range. The paper's gains stay stable up to {:.3} s (torque PID) and {:.3} s (muscle PID); the paper's P gains: torque {}, muscles {}. {}\n",
+        frac(0, 0.1),
+        frac(2, 0.1),
+        frac(1, 0.1),
+        frac(3, 0.1),
+        pick(1),
+        pick(3),
+        fmt(crit[0].1),
+        fmt(crit[2].1),
+        verdict_sentence(frac(2, 0.1), frac(0, 0.1), frac(3, 0.1), frac(1, 0.1))
+    );
+    let _ = writeln!(
+        md,
+        "For the muscle pair Kp = 0 (no feedback) is stable at every delay (the muscles alone are stiffer than gravity at the \
+         calibration), so its stable share at long delays is the low-gain end of the range; the torque generator has no such end \
+         (Kp < m g h is unstable for any delay).\n"
+    );
+    md.push_str(&spots);
+    Ok(md)
+}
+
+fn verdict_sentence(mp: f64, tp: f64, mpid: f64, tpid: f64) -> String {
+    let word = |m: f64, t: f64| {
+        if m > t {
+            "larger"
+        } else if m < t {
+            "smaller"
+        } else {
+            "the same"
+        }
+    };
+    format!(
+        "By the share of stable gains at 0.1 s the muscle pair copes better with the delay with P ({} share) and {} with PID ({} share).",
+        word(mp, tp),
+        if mpid > tpid { "also" } else { "not" },
+        word(mpid, tpid)
+    )
+}
+
+/// The simulated spot checks: the paper's gains of each loop at half its critical delay and
+/// 0.05 s beyond it (within 0 ... 0.3 s), ramp, through the FMUs; a Markdown table.
+fn spot_checks(
+    root: &Path,
+    fmu_dir: &Path,
+    cal: &Calibration,
+    crit: &[(Option<f64>, Option<f64>)],
+) -> Result<String> {
+    let mut jobs = Vec::new();
+    for (li, &(_, paper)) in crit.iter().enumerate() {
+        if let Some(dc) = paper {
+            for d in [0.5 * dc, dc + 0.05] {
+                if d > 0.0 && d <= 0.3 {
+                    jobs.push((li, d));
+                }
+            }
+        }
+    }
+    let preps = [Actuator::Torque, Actuator::Muscles]
+        .iter()
+        .map(|&a| {
+            let mut loaded = Loaded::from_file(&experiment_path(root, a))?;
+            loaded.exp.stop = LONG_STOP;
+            Prepared::new(loaded, fmu_dir)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let results = crate::par::map(&jobs, |&(li, d)| -> Result<(bool, Status, Option<f64>)> {
+        let (a, mode, _) = LOOPS[li];
+        let c = paper_controller(a, mode, d, cal);
+        let code = match mode {
+            ControllerMode::P => 1.0,
+            _ => 2.0,
+        };
+        let mut set = BTreeMap::new();
+        for (k, v) in [
+            ("ctrl.controller", code),
+            ("ctrl.Kp", c.kp),
+            ("ctrl.Ki", c.ki),
+            ("ctrl.Kd", c.kd),
+            ("ctrl.delay", d),
+            (
+                "pendulum.perturbation",
+                f64::from(Perturbation::Ramp.code()),
+            ),
+        ] {
+            set.insert(k.to_string(), Value::Number(v));
+        }
+        let prep = &preps[usize::from(a == Actuator::Muscles)];
+        let r = prep.run(&set)?;
+        let beta = r
+            .column("pendulum.beta")
+            .ok_or_else(|| anyhow!("pendulum.beta not recorded"))?;
+        let toppled = r.ended_early.as_ref().map(|(t, _)| *t);
+        let s = classify(&r.times, &beta, toppled, lag(Perturbation::Ramp));
+        let lin = super::e5_verdict::linear(a, mode, cal, d)?.stable();
+        Ok((lin, s.status, s.toppled_at))
+    });
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "Spot checks through the FMUs (paper's gains, ramp, {LONG_STOP} s, status as in E5):\n"
+    );
+    let _ = writeln!(
+        md,
+        "| actuator | controller | delay [s] | linear verdict | simulated | agree |"
+    );
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    let mut agree = 0;
+    for (&(li, d), r) in jobs.iter().zip(results) {
+        let (lin, status, toppled) = r?;
+        let (a, _, name) = LOOPS[li];
+        let same = lin == (status == Status::Settled);
+        agree += usize::from(same);
+        let sim = toppled.map_or(status.name().to_string(), |t| {
+            format!("toppled at {t:.2} s")
+        });
+        let _ = writeln!(
+            md,
+            "| {a:?} | {name} | {d:.4} | {} | {sim} | {} |",
+            if lin { "stable" } else { "unstable" },
+            if same { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(
+        md,
+        "\n{agree} of {} spot checks agree. A linearly unstable muscle loop whose run settles is the \
+         force-velocity kink: the verdict takes the worst branch combination (both muscles concentric), while \
+         the motion after the ramp runs mostly on the stable mixed branch (one muscle shortening, the other \
+         lengthening); from a larger disturbance the same loop can grow (E5's muscle P loop: settled for the \
+         0.1 Hz sine, toppled after the ramp and at 1 Hz).\n",
+        jobs.len()
+    );
+    Ok(md)
+}
+
+/// `fig5_delay_sweep`: the share of stable gains and the paper's gains' rightmost real part over
+/// the delay.
+fn figure(out: &Path, rows: &[Row]) -> Result<()> {
+    let mut frac = Vec::new();
+    let mut paper = Vec::new();
+    for (li, &(a, _, name)) in LOOPS.iter().enumerate() {
+        let of = |f: &dyn Fn(&Row) -> f64| -> Vec<(f64, f64)> {
+            rows.iter()
+                .filter(|r| r.loop_ == li)
+                .map(|r| (r.delay, f(r)))
+                .collect()
+        };
+        let label = format!("{a:?} {name}");
+        frac.push(Line {
+            label: label.clone(),
+            xy: of(&|r| 100.0 * r.stable as f64 / r.points.max(1) as f64),
+            color: COLORS[li],
+            thin: false,
+        });
+        paper.push(Line {
+            label,
+            xy: of(&|r| r.paper.clamp(-2.0, 2.0)),
+            color: COLORS[li],
+            thin: false,
+        });
+    }
+    let marker = |y0: f64, y1: f64| Line {
+        label: "delay 0.1 s (paper)".into(),
+        xy: vec![(0.1, y0), (0.1, y1)],
+        color: COLORS[5],
+        thin: true,
+    };
+    frac.push(marker(0.0, 100.0));
+    paper.push(marker(-2.0, 2.0));
+    paper.push(Line {
+        label: "Re s = 0".into(),
+        xy: vec![(0.0, 0.0), (0.3, 0.0)],
+        color: COLORS[5],
+        thin: true,
+    });
+    let panels = [
+        Panel {
+            title: "stable share of the E6 gain range (coarse grid)".into(),
+            x_label: "feedback delay [s]".into(),
+            y_label: "stable gains [%]".into(),
+            lines: frac,
+            y: Some((-2.0, 102.0)),
+        },
+        Panel {
+            title: "paper's gains: rightmost root (clipped to +-2)".into(),
+            x_label: "feedback delay [s]".into(),
+            y_label: "Re s [1/s]".into(),
+            lines: paper,
+            y: Some((-2.1, 2.1)),
+        },
+    ];
+    let layout = Layout {
+        rows: 1,
+        cols: 2,
+        panel: (640, 440),
+        legend: 190,
+        title: "Delay sweep: linear stability of the stance loops at the upright (E5 calibration)"
+            .into(),
+    };
+    figures::write(out, "fig5_delay_sweep", &layout, &panels)
+}
