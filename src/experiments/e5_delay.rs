@@ -211,6 +211,11 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
         );
     }
     let pick = |li: usize| crit[li].1.unwrap_or(0.0);
+    let upto = |x: Option<f64>| {
+        x.map_or("stable at no delay".to_string(), |d| {
+            format!("stable up to {d:.3} s")
+        })
+    };
     let _ = writeln!(
         md,
         "\nAt 0.1 s: with P the torque generator has no stable gain ({:.0} %; the delayed P loop J theta'' = m g h theta - Kp theta(t - tau) is unstable for every tau > 0), the muscle pair {:.0} % of its Kp range; with PID the torque generator {:.0} %, the muscle pair {:.0} % of the Kp x Kd range. The paper's gains stay stable up to {:.3} s (torque PID) and {:.3} s (muscle PID); the paper's P gains: torque {}, muscles {}. {}\n",
@@ -220,8 +225,8 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
         frac(3, 0.1),
         pick(1),
         pick(3),
-        fmt(crit[0].1),
-        fmt(crit[2].1),
+        upto(crit[0].1),
+        upto(crit[2].1),
         verdict_sentence(frac(2, 0.1), frac(0, 0.1), frac(3, 0.1), frac(1, 0.1))
     );
     let _ = writeln!(

@@ -13,9 +13,9 @@
 //! [`classify`]: with the early window [`EARLY`] = [10 s, 20 s] (after the ramp and one period of
 //! the 0.1 Hz sine) and the late window, the last [`WINDOW`] s of the run:
 //! - `toppled`: the pendulum reached |theta| = 30 deg (the run ended early);
-//! - `settled`: the late-window peak |d| is below the early-window peak (decaying), or both are
-//!   below [`FLOOR`] (at rest to rounding);
-//! - `growing`: upright at the end, and the late-window peak is not below the early one
+//! - `settled`: the late-window peak |d| is at least 1 % below the early-window peak
+//!   ([`DECAY`]: decaying), or both are below [`FLOOR`] (at rest to rounding);
+//! - `growing`: upright at the end, and the late-window peak is not 1 % below the early one
 //!   (growing, or a bounded oscillation that does not decay);
 //! - `failed`: the run could not be done or is too short to decide (shorter than 30 s and upright).
 //!
@@ -32,6 +32,10 @@ pub const WINDOW: f64 = 10.0;
 pub const EARLY: f64 = 10.0;
 /// Residuals below this (rad) count as rest.
 pub const FLOOR: f64 = 1e-12;
+/// Settled needs the late-window peak below DECAY times the early one (a rate below
+/// ln(0.99) / 40 s = -2.5e-4 1/s over the 60 s run; a sampled bounded oscillation is not
+/// decaying).
+pub const DECAY: f64 = 0.99;
 
 /// The simulated status of a run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -101,7 +105,8 @@ pub fn classify(t: &[f64], beta: &[f64], toppled_at: Option<f64>, lag: f64) -> C
     let (t0, t_end) = (t[0], t[n - 1]);
     let dt = (t_end - t0) / (n - 1) as f64;
     let m = (lag / dt).round() as usize;
-    if !(dt > 0.0) || t_end < EARLY + 2.0 * WINDOW || m == 0 || m >= n {
+    let decidable = dt > 0.0 && t_end >= EARLY + 2.0 * WINDOW && m > 0 && m < n;
+    if !decidable {
         return nan;
     }
     let window_peak = |a: f64, b: f64| {
@@ -119,7 +124,7 @@ pub fn classify(t: &[f64], beta: &[f64], toppled_at: Option<f64>, lag: f64) -> C
     } else {
         (late.max(FLOOR * 1e-3) / early.max(FLOOR * 1e-3)).ln() / distance
     };
-    let status = if at_rest || late < early {
+    let status = if at_rest || late < DECAY * early {
         Status::Settled
     } else {
         Status::Growing

@@ -162,7 +162,7 @@ pub fn claims(get: &dyn Fn(Actuator, &str, &str) -> Option<Judged>) -> Claims {
 pub const CRITERION: &str = "a loop is stable when its linearization at the upright has its \
 rightmost root in Re s < 0 (muscles: on every branch combination of the force-velocity kink) and \
 its simulated 60 s run settles (the peak of the non-repeating residual beta(t) - beta(t - T) in \
-the last 10 s below that in 10-20 s); a stable loop is better than an unstable one, and of two \
+the last 10 s at least 1 % below that in 10-20 s); a stable loop is better than an unstable one, and of two \
 stable loops the one with the smaller peak |beta| is better; a toppled or growing loop is never \
 better";
 
