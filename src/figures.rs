@@ -17,13 +17,14 @@ pub struct Line {
     pub thin: bool,
 }
 
-/// A panel: title, axis labels (with units), lines; `y` fixes the y range.
+/// A panel: title, axis labels (with units), lines; `x` and `y` fix the ranges.
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
     pub title: String,
     pub x_label: String,
     pub y_label: String,
     pub lines: Vec<Line>,
+    pub x: Option<(f64, f64)>,
     pub y: Option<(f64, f64)>,
 }
 
@@ -61,7 +62,7 @@ fn range(p: &Panel) -> ((f64, f64), (f64, f64)) {
         (r.0 - 0.05 * d, r.1 + 0.05 * d)
     };
     let x = if x.0.is_finite() { x } else { (0.0, 1.0) };
-    (x, p.y.unwrap_or_else(|| pad(y)))
+    (p.x.unwrap_or(x), p.y.unwrap_or_else(|| pad(y)))
 }
 
 fn err(e: impl std::fmt::Display) -> anyhow::Error {

@@ -398,6 +398,7 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
             x_label: "feedback delay [s]".into(),
             y_label: "stable gains [%]".into(),
             lines: frac,
+            x: Some((0.0, 0.3)),
             y: Some((-2.0, 102.0)),
         },
         Panel {
@@ -405,6 +406,7 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
             x_label: "feedback delay [s]".into(),
             y_label: "Re s [1/s]".into(),
             lines: paper,
+            x: Some((0.0, 0.3)),
             y: Some((-2.1, 2.1)),
         },
     ];

@@ -136,6 +136,7 @@ pub fn write(out: &Path, results: &[CaseResult], tilts: &[Trace], cal: &Calibrat
                 x_label: "t [s]".into(),
                 y_label: "beta, alpha [deg]".into(),
                 lines: beta,
+                x: Some((0.0, LONG_STOP)),
                 y: None,
             });
             rows[1].push(Panel {
@@ -143,6 +144,7 @@ pub fn write(out: &Path, results: &[CaseResult], tilts: &[Trace], cal: &Calibrat
                 x_label: "t [s]".into(),
                 y_label: "torque [N m]".into(),
                 lines: torque,
+                x: Some((0.0, LONG_STOP)),
                 y: None,
             });
             rows[2].push(Panel {
@@ -150,6 +152,7 @@ pub fn write(out: &Path, results: &[CaseResult], tilts: &[Trace], cal: &Calibrat
                 x_label: "t [s]".into(),
                 y_label: "u [1]".into(),
                 lines: stim,
+                x: Some((0.0, LONG_STOP)),
                 y: None,
             });
         }
