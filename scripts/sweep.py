@@ -13,10 +13,17 @@ of its "sweep", in the order of the Rust master's `Prepared::points`) is one co-
   fmpy's FMU2Slave; `hill` makes each task call `hill sweep --points ...` (the Rust master;
   the workers then need the `hill` binary and the FMUs at the same paths, e.g. a local cluster).
 - Results: one CSV line per point, appended as soon as its task returns (the same file format as
-  `hill sweep`, see src/sweep.rs): index, case, the sweep variables, status (upright / toppled /
-  failed), t_end, peak |metric|, error. A point that fails (e.g. a parameter the FMU refuses) is
+  `hill sweep`, see src/sweep/mod.rs): index, case, the sweep variables, status (settled /
+  growing / toppled / failed), t_end, peak |metric|, drift_early, drift_late, error. The status
+  of a run that reached the stop time is decided by `drift` and `decide` below, a line-by-line
+  mirror of src/sweep/status.rs (the one definition; see its doc): the peaks of
+  |beta(t) - beta(t - 10 s)| over an early and a late window, settled if the late one is at most
+  1e-9 or at most 0.999 times the early one, growing otherwise (growing and bounded
+  oscillations alike). A point that fails (e.g. a parameter the FMU refuses) is
   reported `failed` with its error and the sweep goes on; a task lost with its worker marks its
   points failed. A restarted sweep reads the file and skips the points already in it (resume);
+  resuming recomputes every line's status from its columns, and converts a file of the older
+  format (status `upright`, no drift columns: its upright points run again);
   `--retry-failed` recomputes the failed ones. A copy of the experiment file is kept as
   `<out>.experiment.json`, and resuming with a changed file is refused.
 """
@@ -84,13 +91,56 @@ def value_text(v) -> str:
 
 
 def header(sweep_vars, metric) -> list[str]:
-    return ["index", "case", *sweep_vars, "status", "t_end", f"peak_abs_{metric}", "error"]
+    return ["index", "case", *sweep_vars, "status", "t_end", f"peak_abs_{metric}", "drift_early", "drift_late",
+            "error"]
+
+
+def legacy_header(sweep_vars, metric) -> list[str]:
+    """The header of the older files (no drift columns), converted on resume."""
+    return [h for h in header(sweep_vars, metric) if not h.startswith("drift_")]
 
 
 def csv_line(o: dict) -> str:
+    early, late = o.get("drift", (NAN, NAN))
     cells = [str(o["index"]), quote(o["case"]), *[value_text(v) for v in o["values"]], o["status"],
-             cosim.fmt(o["t_end"]), cosim.fmt(o["peak_abs"]), quote(o["error"])]
+             cosim.fmt(o["t_end"]), cosim.fmt(o["peak_abs"]), cosim.fmt(early), cosim.fmt(late), quote(o["error"])]
     return ",".join(cells) + "\n"
+
+
+# -- the status (mirror of src/sweep/status.rs) -------------------------------------------------
+
+NAN = float("nan")
+LAG = 10.0  # s: the common period of the perturbations (P2)
+DECAY_MARGIN = 1e-3
+FLOOR = 1e-9
+STATUSES = ("settled", "growing", "toppled", "failed")
+
+
+def lag(start: float, stop: float) -> float:
+    return min(LAG, 0.5 * (stop - start))
+
+
+def drift(values, start: float, stop: float, step: float) -> tuple[float, float]:
+    """Peaks of |v[k] - v[k - m]| (m = L / step samples) over the early and the late half of the
+    samples k >= m; (nan, nan) when there are too few samples."""
+    m = round(lag(start, stop) / step)
+    if not m >= 1 or len(values) < m + 2:
+        return NAN, NAN
+    half = (len(values) - m) // 2
+
+    def peak(a, b):
+        p = 0.0
+        for k in range(a, b):
+            d = abs(values[k] - values[k - m])
+            if d > p:
+                p = d
+        return p
+    return peak(m, m + half), peak(m + half, len(values))
+
+
+def decide(d: tuple[float, float]) -> str:
+    early, late = d
+    return "settled" if late <= FLOOR or late <= (1.0 - DECAY_MARGIN) * early else "growing"
 
 
 def read_results(path) -> tuple[list[str], dict[int, dict]]:
@@ -107,9 +157,10 @@ def read_results(path) -> tuple[list[str], dict[int, dict]]:
     return head, rows
 
 
-def read_done(path: pathlib.Path, header_line: str, pts, sweep_vars, retry_failed=False) -> set[int]:
+def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, retry_failed=False) -> set[int]:
     """Indices already in the results file; a truncated last line (interrupted write) is cut off.
-    Refuses a file of another sweep."""
+    Refuses a file of another sweep. Recomputes the status of every line from its columns and
+    converts a file of the older format (as src/sweep/mod.rs); rewrites the file if a line changed."""
     done: set[int] = set()
     if not path.exists():
         return done
@@ -124,27 +175,57 @@ def read_done(path: pathlib.Path, header_line: str, pts, sweep_vars, retry_faile
     lines = data.decode().splitlines()
     if not lines:
         return done
-    if lines[0] != header_line:
-        raise cosim.CosimError(f"{path} has the header\n  {lines[0]}\nnot the one of this sweep\n  {header_line}\n"
+    head_line, legacy_line = ",".join(quote(h) for h in head), ",".join(quote(h) for h in legacy)
+    if lines[0] == head_line:
+        is_legacy = False
+    elif lines[0] == legacy_line:
+        is_legacy = True
+    else:
+        raise cosim.CosimError(f"{path} has the header\n  {lines[0]}\nnot the one of this sweep\n  {head_line}\n"
                                "(another sweep's results? use another --out)")
+    rewritten, changed, s_col = [head_line], is_legacy, 2 + len(sweep_vars)
     for ln, line in enumerate(lines[1:], start=2):
         cells = parse_csv_line(line)
+        bad = cosim.CosimError(f"{path}:{ln}: not a results line of this sweep: {line}")
         try:
             k = int(cells[0])
             case, s = pts[k]
         except (ValueError, IndexError):
-            raise cosim.CosimError(f"{path}:{ln}: not a results line of this sweep: {line}") from None
-        if len(cells) != len(sweep_vars) + 6 or cells[1] != case:
-            raise cosim.CosimError(f"{path}:{ln}: not a results line of this sweep: {line}")
+            raise bad from None
+        if len(cells) != len(legacy if is_legacy else head) or cells[1] != case:
+            raise bad
         for j, v in enumerate(sweep_vars):
             want = value_text(s[v]) if v in s else ""
             if cells[2 + j] != want:
                 raise cosim.CosimError(f"{path}:{ln}: point {k} has {v} = {cells[2 + j]} in the file but {want} "
                                        "in the experiment (another sweep's results?)")
-        if cells[2 + len(sweep_vars)] == "failed" and retry_failed:
+        if is_legacy:
+            if cells[s_col] == "upright":
+                done.discard(k)  # settled or growing: the drift needs the trace, the point runs again
+                continue
+            if cells[s_col] not in STATUSES:
+                raise bad
+            cells[s_col + 3:s_col + 3] = ["NaN", "NaN"]
+        else:
+            if cells[s_col] not in STATUSES:
+                raise bad
+            if cells[s_col] in ("settled", "growing"):
+                try:
+                    now = decide((float(cells[s_col + 3]), float(cells[s_col + 4])))
+                except ValueError:
+                    raise bad from None
+                if now != cells[s_col]:
+                    cells[s_col] = now
+                    changed = True
+        rewritten.append(",".join(quote(c) for c in cells))
+        if cells[s_col] == "failed" and retry_failed:
             done.discard(k)
         else:
             done.add(k)
+    if changed:
+        tmp = path.with_name(path.name + ".tmp")
+        tmp.write_text("\n".join(rewritten) + "\n")
+        tmp.replace(path)
     return done
 
 
@@ -187,16 +268,18 @@ def _fmu_files(spec) -> dict:
     return paths
 
 
-def classify(r: cosim.RunResult, metric_col: int, stop: float):
+def classify(r: cosim.RunResult, metric_col: int, start: float, stop: float, step: float):
+    """(status, t_end, peak |metric|, drift, error) of one run (as `classify` of src/sweep/mod.rs)."""
     vals = [abs(row[metric_col]) for row in r.rows if not math.isnan(row[metric_col])]
     peak = max(vals, default=0.0)
     peak = max(peak, 0.0)
     if r.ended_early is None:
-        return "upright", stop, peak, ""
+        d = drift([row[metric_col] for row in r.rows], start, stop, step)
+        return decide(d), stop, peak, d, ""
     t, why = r.ended_early
     if "fmi2Terminated = true" in why:
-        return "toppled", t, peak, ""
-    return "failed", t, peak, why
+        return "toppled", t, peak, (NAN, NAN), ""
+    return "failed", t, peak, (NAN, NAN), why
 
 
 def _prepared(spec):
@@ -220,11 +303,12 @@ def run_points_fmpy(spec, indices) -> list[str]:
         values = [s.get(v, float("nan")) for v in spec["sweep_vars"]]
         try:
             r = prep.run(s)
-            status, t_end, peak, err = classify(r, metric_col, prep.exp["stop"])
+            status, t_end, peak, d, err = classify(r, metric_col, prep.exp.get("start", 0.0), prep.exp["stop"],
+                                                   prep.exp["step"])
         except Exception as e:  # a failed point never stops the sweep
-            status, t_end, peak, err = "failed", float("nan"), float("nan"), f"{type(e).__name__}: {e}"
+            status, t_end, peak, d, err = "failed", NAN, NAN, (NAN, NAN), f"{type(e).__name__}: {e}"
         lines.append(csv_line(dict(index=k, case=case, values=values, status=status, t_end=t_end,
-                                   peak_abs=peak, error=err)))
+                                   peak_abs=peak, drift=d, error=err)))
     return lines
 
 
@@ -274,13 +358,14 @@ def run_sweep(file, out=None, scheduler=None, workers=2, engine="fmpy", chunk=No
     pts = cosim.points(exp)
     out = pathlib.Path(out) if out else ROOT / "results" / "e6" / f"{exp['name']}.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
-    header_line = ",".join(quote(h) for h in header(spec["sweep_vars"], spec["metric"]))
+    head, legacy = header(spec["sweep_vars"], spec["metric"]), legacy_header(spec["sweep_vars"], spec["metric"])
+    header_line = ",".join(quote(h) for h in head)
     wanted = list(range(len(pts))) if only is None else list(only)
     bad = [k for k in wanted if not 0 <= k < len(pts)]
     if bad:
         raise cosim.CosimError(f"point index {bad[0]} out of range (the sweep has {len(pts)} points)")
     check_experiment_copy(out, pathlib.Path(spec["path"]))
-    done = read_done(out, header_line, pts, spec["sweep_vars"], retry_failed)
+    done = read_done(out, head, legacy, pts, spec["sweep_vars"], retry_failed)
     todo = [k for k in wanted if k not in done]
     skipped = len(wanted) - len(todo)
     with open(out, "a") as fh:

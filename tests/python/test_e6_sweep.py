@@ -1,8 +1,12 @@
 """E6 sweeps on small grids: the Dask sweep (scripts/sweep.py, fmpy master on a LocalCluster) and
 the local Rust sweep (`hill sweep`, threads) classify every point the same; a point with a bad
 parameter is reported failed with its error while the rest completes; an interrupted sweep
-restarted on its results file computes only the points that are missing."""
+restarted on its results file computes only the points that are missing. The status test
+(settled / growing, src/sweep/status.rs) gives the same status in Rust and in Python on the same
+synthetic traces (tests/data/sweep_status_traces.csv, also read by the Rust unit test) and on
+the same results files (resume recomputes it, and converts the older `upright` files)."""
 import json
+import math
 import os
 import pathlib
 import signal
@@ -69,7 +73,7 @@ def test_dask_and_local_sweeps_classify_alike(hill, client, tmp_path):
             assert abs(pa - pb) <= 1e-9 * max(1.0, pb), (k, pa, pb)
             assert float(a[k]["t_end"]) == float(b[k]["t_end"])
             seen.add(a[k]["status"])
-    assert seen == {"upright", "toppled"}, "the grid should contain both classes"
+    assert "toppled" in seen and seen & {"settled", "growing"}, "the grid should contain both classes"
 
 
 def test_a_bad_point_fails_alone(hill, client, tmp_path):
@@ -86,7 +90,7 @@ def test_a_bad_point_fails_alone(hill, client, tmp_path):
                 assert row["status"] == "failed"
                 assert "u0" in row["error"] and "1.5" in row["error"] and "refused" in row["error"], row["error"]
             else:
-                assert row["status"] == "upright" and row["error"] == "", row
+                assert row["status"] in ("settled", "growing") and row["error"] == "", row
 
 
 def wait_for_lines(path, n, proc, timeout=120):
@@ -167,3 +171,100 @@ def test_resume_refuses_another_sweeps_file(hill, tmp_path):
     assert p.returncode != 0 and "another experiment" in p.stderr
     with pytest.raises(Exception, match="another experiment"):
         sweep.run_sweep(h, out, workers=1, progress=False)
+
+
+# -- the status test on shared traces and files ---------------------------------------------------
+
+TRACES = ROOT / "tests" / "data" / "sweep_status_traces.csv"
+STEP, STOP = 0.02, 20.0
+
+
+def trace_cases():
+    """Synthetic beta traces (rad) named <expected status>_<what>: a 1 Hz forced response plus a
+    free 0.53 Hz oscillation with the given envelope rate, a ramp to an offset, a 0.1 Hz forced
+    response, a clipped limit cycle, a fall that topples (NaN after the topple time)."""
+    forced = lambda t: 0.01 * math.sin(2 * math.pi * t + 0.3)  # noqa: E731
+    free = lambda t, s: 0.02 * math.exp(s * t) * math.sin(2 * math.pi * 0.53 * t)  # noqa: E731
+    fall = lambda t: 0.001 * math.exp(0.5 * t)  # noqa: E731
+    return {
+        "settled_decaying": lambda t: forced(t) + free(t, -0.3),
+        "settled_slow_decay": lambda t: forced(t) + free(t, -0.01),
+        "settled_ramp_offset": lambda t: 0.01 * min(t, 1.0) + 0.005 * math.exp(-2.0 * t),
+        "settled_forced_0.1Hz": lambda t: 0.03 * math.sin(0.2 * math.pi * t) + free(t, -0.2),
+        "growing_growing": lambda t: forced(t) + free(t, 0.05),
+        "growing_limit_cycle": lambda t: forced(t) + free(t, 0.0),
+        "growing_bounded_clipped": lambda t: max(-0.1, min(0.1, 0.2 * math.sin(2 * math.pi * 0.53 * t))),
+        "toppled_fall": lambda t: fall(t) if fall(t) < 0.5236 else float("nan"),
+    }
+
+
+def write_traces(path):
+    cases = trace_cases()
+    lines = [",".join(["time", *cases])]
+    for k in range(round(STOP / STEP) + 1):
+        t = k * STEP
+        vals = [f(t) for f in cases.values()]
+        lines.append(",".join([f"{t:.2f}"] + ["NaN" if math.isnan(v) else f"{v:.9e}" for v in vals]))
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_status_of_the_shared_traces(tmp_path):
+    write_traces(tmp_path / "t.csv")
+    assert (tmp_path / "t.csv").read_text() == TRACES.read_text(), "tests/data/sweep_status_traces.csv is stale"
+    lines = TRACES.read_text().splitlines()
+    head = lines[0].split(",")
+    cols = list(zip(*[[float(c) for c in line.split(",")] for line in lines[1:]]))
+    for name, col in zip(head[1:], cols[1:]):
+        want = name.split("_")[0]
+        got = "toppled" if any(math.isnan(v) for v in col) else sweep.decide(sweep.drift(list(col), 0.0, STOP, STEP))
+        assert got == want, (name, sweep.drift(list(col), 0.0, STOP, STEP))
+
+
+def test_resume_recomputes_the_status_alike(hill, tmp_path):
+    # 3 s torque runs: Kp = 0 topples, the others stay upright (settled or growing).
+    f = small(tmp_path, "s", "torque", 3.0, {"ctrl.Kp": [0.0, 500.0, 1500.0], "ctrl.Kd": [0.0, 300.0]}, [0, 1])
+    ref = tmp_path / "ref.csv"
+    rust_sweep(hill, f, ref, "--threads", "2")
+    text = ref.read_text()
+    rows_ref = rows(ref)
+    assert {r["status"] for r in rows_ref.values()} >= {"toppled"}
+    n = len(rows_ref)
+    # (1) statuses that disagree with the drift columns are recomputed by either master.
+    flip = {"settled": "growing", "growing": "settled"}
+    head, *body = text.splitlines()
+    s_col = head.split(",").index("status")
+    def tamper(line):
+        c = sweep.parse_csv_line(line)
+        c[s_col] = flip.get(c[s_col], c[s_col])
+        return ",".join(sweep.quote(x) for x in c)
+    tampered = "\n".join([head] + [tamper(x) for x in body]) + "\n"
+    assert tampered != text
+    for master in ("rust", "dask"):
+        out = tmp_path / f"t_{master}.csv"
+        out.write_text(tampered)
+        sweep.experiment_copy(out).write_text(f.read_text())
+        if master == "rust":
+            assert f"{n} skipped (already done), 0 computed" in rust_sweep(hill, f, out)
+        else:
+            assert sweep.run_sweep(f, out, workers=1, progress=False)["computed"] == 0
+        assert out.read_text() == text, master
+    # (2) an older file (status upright, no drift columns): its upright points run again.
+    legacy_cols = [i for i, h in enumerate(head.split(",")) if not h.startswith("drift_")]
+    def legacy(line):
+        c = sweep.parse_csv_line(line)
+        c[s_col] = "upright" if c[s_col] in ("settled", "growing") else c[s_col]
+        return ",".join(sweep.quote(c[i]) for i in legacy_cols)
+    old = "\n".join([legacy(head)] + [legacy(x) for x in body]) + "\n"
+    n_up = sum(r["status"] in ("settled", "growing") for r in rows_ref.values())
+    out = tmp_path / "old_rust.csv"
+    out.write_text(old)
+    sweep.experiment_copy(out).write_text(f.read_text())
+    assert f"{n - n_up} skipped (already done), {n_up} computed" in rust_sweep(hill, f, out)
+    assert rows(out) == rows_ref
+    out = tmp_path / "old_dask.csv"
+    out.write_text(old)
+    sweep.experiment_copy(out).write_text(f.read_text())
+    d = sweep.run_sweep(f, out, workers=1, progress=False)
+    assert d["computed"] == n_up
+    got = rows(out)
+    assert {k: r["status"] for k, r in got.items()} == {k: r["status"] for k, r in rows_ref.items()}

@@ -5,19 +5,28 @@
 //! Each finished point is appended at once as one line of a CSV results file, keyed by the point
 //! index, so an interrupted sweep restarted on the same file skips the points already there
 //! (resume). Columns: `index`, `case`, one per sweep variable, `status`, `t_end`,
-//! `peak_abs_<metric>`, `error`:
+//! `peak_abs_<metric>`, `drift_early`, `drift_late`, `error`:
 //!
-//! - `status`: `upright` (the run reached the stop time), `toppled` (an FMU ended the run with
-//!   fmi2Discard + fmi2Terminated, e.g. the pendulum passing its topple angle; `t_end` is when),
-//!   `failed` (the run returned an error, e.g. a bad parameter refused by an FMU, or an FMU
-//!   discarded a step without terminating; `error` says why). A failed point does not stop the
-//!   sweep.
+//! - `status`: `settled` or `growing` (the run reached the stop time; which one by the drift
+//!   test of [`status`]), `toppled` (an FMU ended the run with fmi2Discard + fmi2Terminated, e.g.
+//!   the pendulum passing its topple angle; `t_end` is when), `failed` (the run returned an
+//!   error, e.g. a bad parameter refused by an FMU, or an FMU discarded a step without
+//!   terminating; `error` says why). A failed point does not stop the sweep.
 //! - `peak_abs_<metric>`: max |metric| over the recorded communication points (metric: the first
 //!   recorded variable unless given).
+//! - `drift_early`, `drift_late`: the peaks of |metric(t) - metric(t - L)| in the two windows of
+//!   [`status`] (NaN for toppled and failed runs).
+//!
+//! Resuming recomputes the status of every line from its columns with the current test
+//! ([`status::decide`]) and rewrites the file when one changed. A file of the older format
+//! (status `upright` / `toppled` / `failed`, no drift columns) is converted: its toppled and
+//! failed lines are kept, its `upright` points are run again (the drift needs the trace).
 //!
 //! A copy of the experiment file is kept as `<out>.experiment.json`; resuming with a changed file
 //! (e.g. another stop time) is refused. The Dask sweep of `scripts/sweep.py` writes the same file
 //! format, so either can resume the other.
+
+pub mod status;
 
 use crate::master::experiment::split;
 use crate::master::{Loaded, Prepared, RunResult, Value};
@@ -28,6 +37,8 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
+
+pub use status::{Drift, Status};
 
 /// Options of [`run`].
 #[derive(Debug, Clone, Default)]
@@ -52,24 +63,8 @@ pub struct Outcome {
     pub status: Status,
     pub t_end: f64,
     pub peak_abs: f64,
+    pub drift: Drift,
     pub error: String,
-}
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    Upright,
-    Toppled,
-    Failed,
-}
-
-impl Status {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Status::Upright => "upright",
-            Status::Toppled => "toppled",
-            Status::Failed => "failed",
-        }
-    }
 }
 
 /// Summary of a sweep run.
@@ -140,9 +135,23 @@ pub fn header(sweep_vars: &[String], metric: &str) -> Vec<String> {
         "status".to_string(),
         "t_end".to_string(),
         format!("peak_abs_{metric}"),
+        "drift_early".to_string(),
+        "drift_late".to_string(),
         "error".to_string(),
     ]);
     h
+}
+
+/// The header of the older results files (before the drift columns), converted on resume.
+fn legacy_header(sweep_vars: &[String], metric: &str) -> Vec<String> {
+    header(sweep_vars, metric)
+        .into_iter()
+        .filter(|h| !h.starts_with("drift_"))
+        .collect()
+}
+
+fn header_line(h: &[String]) -> String {
+    h.iter().map(|c| quote(c)).collect::<Vec<_>>().join(",")
 }
 
 impl Outcome {
@@ -152,24 +161,36 @@ impl Outcome {
         cells.push(self.status.as_str().to_string());
         cells.push(format!("{}", self.t_end));
         cells.push(format!("{}", self.peak_abs));
+        cells.push(format!("{}", self.drift.early));
+        cells.push(format!("{}", self.drift.late));
         cells.push(quote(&self.error));
         cells.join(",") + "\n"
     }
 }
 
-/// Classify one run.
-pub fn classify(r: &RunResult, metric_col: usize, stop: f64) -> (Status, f64, f64, String) {
+/// Classify one run ([`status`]): (status, t_end, peak |metric|, drift, error).
+pub fn classify(
+    r: &RunResult,
+    metric_col: usize,
+    start: f64,
+    stop: f64,
+    step: f64,
+) -> (Status, f64, f64, Drift, String) {
     let peak = r
         .rows
         .iter()
         .map(|row| row[metric_col].abs())
         .fold(0.0, f64::max);
     match &r.ended_early {
-        None => (Status::Upright, stop, peak, String::new()),
-        Some((t, why)) if why.contains("fmi2Terminated = true") => {
-            (Status::Toppled, *t, peak, String::new())
+        None => {
+            let values: Vec<f64> = r.rows.iter().map(|row| row[metric_col]).collect();
+            let d = status::drift(&values, start, stop, step);
+            (status::decide(d), stop, peak, d, String::new())
         }
-        Some((t, why)) => (Status::Failed, *t, peak, why.clone()),
+        Some((t, why)) if why.contains("fmi2Terminated = true") => {
+            (Status::Toppled, *t, peak, Drift::NONE, String::new())
+        }
+        Some((t, why)) => (Status::Failed, *t, peak, Drift::NONE, why.clone()),
     }
 }
 
@@ -227,10 +248,14 @@ fn run_point(
         .iter()
         .map(|v| set.get(v).cloned().unwrap_or(Value::Number(f64::NAN)))
         .collect();
-    let stop = prep.loaded.exp.stop;
+    let (start, stop, step) = (
+        prep.loaded.exp.start,
+        prep.loaded.exp.stop,
+        prep.loaded.exp.step,
+    );
     LOG.with(|l| l.borrow_mut().clear());
-    let (status, t_end, peak_abs, error) = match prep.run(set) {
-        Ok(r) => classify(&r, metric_col, stop),
+    let (status, t_end, peak_abs, drift, error) = match prep.run(set) {
+        Ok(r) => classify(&r, metric_col, start, stop, step),
         Err(e) => {
             let log = LOG.with(|l| l.borrow().join("; "));
             let log = if log.is_empty() {
@@ -238,7 +263,13 @@ fn run_point(
             } else {
                 format!(" [FMU log: {log}]")
             };
-            (Status::Failed, f64::NAN, f64::NAN, format!("{e:#}{log}"))
+            (
+                Status::Failed,
+                f64::NAN,
+                f64::NAN,
+                Drift::NONE,
+                format!("{e:#}{log}"),
+            )
         }
     };
     Outcome {
@@ -248,15 +279,19 @@ fn run_point(
         status,
         t_end,
         peak_abs,
+        drift,
         error,
     }
 }
 
 /// Read the points already done from a results file (and cut a truncated last line). Returns the
-/// done indices; checks that the file belongs to this sweep.
+/// done indices; checks that the file belongs to this sweep. Recomputes the status of every line
+/// from its columns, and converts a file of the older format (module doc); the file is rewritten
+/// (atomically) when a line changed.
 fn read_done(
     path: &Path,
-    header_line: &str,
+    head: &[String],
+    legacy: &[String],
     points: &[(String, BTreeMap<String, Value>)],
     vars: &[String],
     retry_failed: bool,
@@ -282,14 +317,20 @@ fn read_done(
         f.seek(SeekFrom::End(0))?;
         text.truncate(keep);
     }
+    drop(f);
+    let (head_line, legacy_line) = (header_line(head), header_line(legacy));
     let mut lines = text.lines();
-    match lines.next() {
-        Some(h) if h == header_line => {}
-        Some(h) => bail!("{} has the header\n  {h}\nnot the one of this sweep\n  {header_line}\n(another sweep's results? use another --out)", path.display()),
+    let is_legacy = match lines.next() {
+        Some(h) if h == head_line => false,
+        Some(h) if h == legacy_line => true,
+        Some(h) => bail!("{} has the header\n  {h}\nnot the one of this sweep\n  {head_line}\n(another sweep's results? use another --out)", path.display()),
         None => return Ok(done),
-    }
+    };
+    let mut rewritten = format!("{head_line}\n");
+    let mut changed = is_legacy;
+    let s_col = 2 + vars.len();
     for (ln, line) in lines.enumerate() {
-        let cells = parse_csv_line(line);
+        let mut cells = parse_csv_line(line);
         let bad = || {
             anyhow!(
                 "{}:{}: not a results line of this sweep: {line}",
@@ -299,7 +340,8 @@ fn read_done(
         };
         let k: usize = cells.first().and_then(|c| c.parse().ok()).ok_or_else(bad)?;
         let (case, set) = points.get(k).ok_or_else(bad)?;
-        if cells.len() != vars.len() + 6 || cells[1] != *case {
+        let width = if is_legacy { legacy.len() } else { head.len() };
+        if cells.len() != width || cells[1] != *case {
             return Err(bad());
         }
         for (j, v) in vars.iter().enumerate() {
@@ -308,12 +350,50 @@ fn read_done(
                 bail!("{}:{}: point {k} has {v} = {} in the file but {want} in the experiment (another sweep's results?)", path.display(), ln + 2, cells[2 + j]);
             }
         }
-        let failed = cells[2 + vars.len()] == "failed";
-        if failed && retry_failed {
+        if is_legacy {
+            if cells[s_col] == "upright" {
+                // settled or growing: the drift needs the trace, the point runs again.
+                done.remove(&k);
+                continue;
+            }
+            Status::parse(&cells[s_col]).ok_or_else(bad)?;
+            let nan = format!("{}", f64::NAN);
+            cells.splice(s_col + 3..s_col + 3, [nan.clone(), nan]);
+        } else {
+            let stored = Status::parse(&cells[s_col]).ok_or_else(bad)?;
+            if stored.upright() {
+                let num = |c: &str| c.parse::<f64>().map_err(|_| bad());
+                let d = Drift {
+                    early: num(&cells[s_col + 3])?,
+                    late: num(&cells[s_col + 4])?,
+                };
+                let now = status::decide(d);
+                if now != stored {
+                    cells[s_col] = now.as_str().to_string();
+                    changed = true;
+                }
+            }
+        }
+        rewritten.push_str(&header_line(&cells));
+        rewritten.push('\n');
+        if cells[s_col] == "failed" && retry_failed {
             done.remove(&k);
         } else {
             done.insert(k);
         }
+    }
+    if changed {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        let dir = if dir.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            dir
+        };
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().to_string())
+            .unwrap_or_default();
+        crate::output::write_atomic(dir, &name, rewritten.as_bytes())?;
     }
     Ok(done)
 }
@@ -372,11 +452,8 @@ pub fn run(
     let loaded = Loaded::from_file(file)?;
     let vars = sweep_vars(&loaded);
     let (metric, metric_col) = metric_of(&loaded, &opts.metric)?;
-    let header_line = header(&vars, &metric)
-        .iter()
-        .map(|h| quote(h))
-        .collect::<Vec<_>>()
-        .join(",");
+    let (head, legacy) = (header(&vars, &metric), legacy_header(&vars, &metric));
+    let head_line = header_line(&head);
     // Resolve once in this thread: all file errors are reported before any work starts.
     let points = Prepared::new(loaded.clone(), fmu_dir)?.points();
     let wanted: Vec<usize> = match &opts.only {
@@ -395,7 +472,7 @@ pub fn run(
         std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     }
     check_experiment_copy(out, &loaded)?;
-    let done = read_done(out, &header_line, &points, &vars, opts.retry_failed)?;
+    let done = read_done(out, &head, &legacy, &points, &vars, opts.retry_failed)?;
     let todo: Vec<usize> = wanted
         .iter()
         .copied()
@@ -408,7 +485,7 @@ pub fn run(
         .open(out)
         .with_context(|| format!("opening {}", out.display()))?;
     if file_out.metadata()?.len() == 0 {
-        file_out.write_all(format!("{header_line}\n").as_bytes())?;
+        file_out.write_all(format!("{head_line}\n").as_bytes())?;
     }
     let threads = if opts.threads == 0 {
         std::thread::available_parallelism().map_or(1, |n| n.get())

@@ -1,0 +1,213 @@
+//! The status of one sweep point (E6, docs/experiments.md): `settled`, `growing`, `toppled` or
+//! `failed`. This is the one definition; `scripts/sweep.py` mirrors it line by line
+//! (`drift`, `decide`) and `tests/python/test_e6_sweep.py` checks that both give the same status
+//! on the same traces (`tests/data/sweep_status_traces.csv`) and results files.
+//!
+//! - `toppled`: an FMU ended the run with fmi2Discard + fmi2Terminated (the pendulum passing its
+//!   topple angle, 30 deg); `failed`: the run returned an error or an FMU discarded a step
+//!   without terminating.
+//! - A run that reaches the stop time is `settled` or `growing` by its **drift**, the change of
+//!   the metric (beta) over one lag L: d(t) = beta(t) - beta(t - L), with L = [`LAG`] = 10 s, the
+//!   common period of the perturbations (P2) (the 1 Hz and 0.1 Hz sines repeat after 10 s, the
+//!   ramp is constant after 1 s). A loop that converges to its forced periodic response or to an
+//!   equilibrium has d -> 0; a growing oscillation, a bounded (e.g. stimulation-clipped) limit
+//!   cycle, or any response not locked to the forcing keeps d away from 0. The samples with
+//!   t >= start + L are split by index into an early and a late half (with 20 s runs: [10, 15) s
+//!   and [15, 20] s), and `drift_early` / `drift_late` are the peaks of |d| over each half.
+//! - **settled** if `drift_late <= `[`FLOOR`] (converged to the rounding of the solvers) or
+//!   `drift_late <= (1 - `[`DECAY_MARGIN`]`) drift_early` (the envelope of the free motion decays
+//!   by at least 0.1 % over the 5 s between the windows: a decay rate below about -2e-4 1/s);
+//!   **growing** otherwise, i.e. the late-window peak of |d| is not clearly below the early one:
+//!   growing and bounded oscillations alike, and loops that decay more slowly than the margin
+//!   (which the 20 s horizon cannot tell from marginal ones).
+//! - Runs shorter than 2 L use L = half the run (then d vanishes in steady state only for the
+//!   forcing periods that divide L: such short runs are for tests, not for verdicts).
+//!
+//! Indices, not times, define the windows: L / step samples (rounded), so that the Rust and the
+//! Python masters, whose time grids may differ in the last bit, compare the same samples.
+
+/// The lag L of the drift (s): the common period of the perturbations of (P2).
+pub const LAG: f64 = 10.0;
+/// Relative decay of the drift peak from the early to the late window needed for `settled`.
+pub const DECAY_MARGIN: f64 = 1e-3;
+/// Late-window drift peak (in the metric's unit, rad for beta) at or below which a run counts as
+/// settled whatever the early window (both at the level of the solvers' rounding).
+pub const FLOOR: f64 = 1e-9;
+
+/// The outcome class of one point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    Settled,
+    Growing,
+    Toppled,
+    Failed,
+}
+
+impl Status {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Status::Settled => "settled",
+            Status::Growing => "growing",
+            Status::Toppled => "toppled",
+            Status::Failed => "failed",
+        }
+    }
+
+    /// The status named `s` (`None` for another word, e.g. the `upright` of older files).
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "settled" => Some(Status::Settled),
+            "growing" => Some(Status::Growing),
+            "toppled" => Some(Status::Toppled),
+            "failed" => Some(Status::Failed),
+            _ => None,
+        }
+    }
+
+    /// True for the two statuses of a run that reached its stop time.
+    pub fn upright(self) -> bool {
+        matches!(self, Status::Settled | Status::Growing)
+    }
+}
+
+/// The peaks of |beta(t) - beta(t - L)| over the early and the late window (module doc).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drift {
+    pub early: f64,
+    pub late: f64,
+}
+
+impl Drift {
+    /// Both NaN: no drift (a toppled or failed run, or too few samples).
+    pub const NONE: Drift = Drift {
+        early: f64::NAN,
+        late: f64::NAN,
+    };
+}
+
+/// The lag used for a run from `start` to `stop` (module doc).
+pub fn lag(start: f64, stop: f64) -> f64 {
+    LAG.min(0.5 * (stop - start))
+}
+
+/// The drift of the samples `values` (one per communication step `step`, from `start` to `stop`).
+pub fn drift(values: &[f64], start: f64, stop: f64, step: f64) -> Drift {
+    let m = (lag(start, stop) / step).round();
+    if !(m >= 1.0) || values.len() < m as usize + 2 {
+        return Drift::NONE;
+    }
+    let m = m as usize;
+    let half = (values.len() - m) / 2;
+    let peak = |from: usize, to: usize| {
+        let mut p = 0.0f64;
+        for k in from..to {
+            let d = (values[k] - values[k - m]).abs();
+            if d > p {
+                p = d;
+            }
+        }
+        p
+    };
+    Drift {
+        early: peak(m, m + half),
+        late: peak(m + half, values.len()),
+    }
+}
+
+/// The status of a run that reached its stop time, from its drift (module doc).
+pub fn decide(d: Drift) -> Status {
+    if d.late <= FLOOR || d.late <= (1.0 - DECAY_MARGIN) * d.early {
+        Status::Settled
+    } else {
+        Status::Growing
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shared traces of `tests/data/sweep_status_traces.csv` (written by
+    /// `tests/python/test_e6_sweep.py::write_traces`): `time` and one column per case, named
+    /// `<expected status>_<what>`, sampled every 0.02 s over 20 s; a toppled case ends (NaN) where
+    /// the run would have ended.
+    fn traces() -> Vec<(String, Vec<f64>)> {
+        let text = include_str!("../../tests/data/sweep_status_traces.csv");
+        let mut lines = text.lines();
+        let head: Vec<String> = lines
+            .next()
+            .unwrap_or_default()
+            .split(',')
+            .map(String::from)
+            .collect();
+        let mut cols = vec![Vec::new(); head.len()];
+        for line in lines {
+            for (j, c) in line.split(',').enumerate() {
+                cols[j].push(c.parse::<f64>().unwrap_or(f64::NAN));
+            }
+        }
+        head.into_iter().zip(cols).skip(1).collect()
+    }
+
+    #[test]
+    fn synthetic_traces_get_their_status() {
+        let t = traces();
+        assert!(t.len() >= 6, "{}", t.len());
+        for (name, v) in &t {
+            let want = name.split('_').next().unwrap_or_default();
+            let got = match v.iter().position(|x| x.is_nan()) {
+                // The run ended early: the master's status, not the drift's.
+                Some(_) if want == "toppled" => Status::Toppled,
+                Some(k) => panic!("{name}: NaN at {k}"),
+                None => decide(drift(v, 0.0, 20.0, 0.02)),
+            };
+            assert_eq!(
+                got.as_str(),
+                want,
+                "{name}: {:?}",
+                drift(v, 0.0, 20.0, 0.02)
+            );
+        }
+    }
+
+    fn sampled(f: impl Fn(f64) -> f64) -> Vec<f64> {
+        (0..=20000).map(|k| f(k as f64 * 0.001)).collect()
+    }
+
+    #[test]
+    fn decaying_forced_response_settles_and_limit_cycles_grow() {
+        use std::f64::consts::PI;
+        // Forced 1 Hz response plus a decaying free oscillation at 0.53 Hz.
+        let forced = |t: f64| 0.01 * (2.0 * PI * t + 0.3).sin();
+        let free = |t: f64, s: f64| 0.02 * (s * t).exp() * (2.0 * PI * 0.53 * t).sin();
+        for (s, want) in [
+            (-0.5, Status::Settled),
+            (-0.01, Status::Settled),
+            (0.0, Status::Growing),
+            (0.02, Status::Growing),
+        ] {
+            let v = sampled(|t| forced(t) + free(t, s));
+            assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001)), want, "rate {s}");
+        }
+        // A ramp to an offset (no oscillation left): settled; a clipped oscillation: growing.
+        let v = sampled(|t| 0.01 * t.min(1.0) + 0.005 * (-2.0 * t).exp());
+        assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001)), Status::Settled);
+        let v = sampled(|t| (0.2 * (2.0 * PI * 0.53 * t).sin()).clamp(-0.1, 0.1));
+        assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001)), Status::Growing);
+        // The 0.1 Hz forcing repeats after L = 10 s: its steady response alone is settled.
+        let v = sampled(|t| 0.05 * (0.2 * PI * t).sin());
+        let d = drift(&v, 0.0, 20.0, 0.001);
+        assert!(d.late < 1e-12 && decide(d) == Status::Settled, "{d:?}");
+    }
+
+    #[test]
+    fn too_short_runs_have_no_drift() {
+        let d = drift(&[0.0, 1.0], 0.0, 0.001, 0.001);
+        assert!(d.early.is_nan() && d.late.is_nan(), "{d:?}");
+        assert!(decide(Drift::NONE) == Status::Growing);
+        for s in ["settled", "growing", "toppled", "failed"] {
+            assert_eq!(Status::parse(s).map(Status::as_str), Some(s));
+        }
+        assert_eq!(Status::parse("upright"), None);
+    }
+}
