@@ -14,11 +14,13 @@ of its "sweep", in the order of the Rust master's `Prepared::points`) is one co-
   the workers then need the `hill` binary and the FMUs at the same paths, e.g. a local cluster).
 - Results: one CSV line per point, appended as soon as its task returns (the same file format as
   `hill sweep`, see src/sweep/mod.rs): index, case, the sweep variables, status (settled /
-  growing / toppled / failed), t_end, peak |metric|, drift_early, drift_late, error. The status
-  of a run that reached the stop time is decided by `drift` and `decide` below, a line-by-line
-  mirror of src/sweep/status.rs (the one definition; see its doc): the peaks of
-  |beta(t) - beta(t - 10 s)| over an early and a late window, settled if the late one is at most
-  1e-9 or at most 0.999 times the early one, growing otherwise (growing and bounded
+  growing / toppled / failed), t_end, peak |metric|, drift_1s_early, drift_1s_late,
+  drift_10s_early, drift_10s_late, error. The status of a run that reached the stop time is
+  decided by `drift` and `decide` below, a line-by-line mirror of src/sweep/status.rs (the one
+  definition; see its doc): the peaks of |beta(t) - beta(t - L)| for L = 1 s and 10 s (the
+  perturbations' periods) over the windows [10, 15) and [15, 20] s; with the point's forcing
+  period as L (10 s for pendulum.perturbation = 3, else 1 s), settled if the late peak is at
+  most 1e-9 or at most 0.999 times the early one, growing otherwise (growing and bounded
   oscillations alike). A point that fails (e.g. a parameter the FMU refuses) is
   reported `failed` with its error and the sweep goes on; a task lost with its worker marks its
   points failed. A restarted sweep reads the file and skips the points already in it (resume);
@@ -91,8 +93,7 @@ def value_text(v) -> str:
 
 
 def header(sweep_vars, metric) -> list[str]:
-    return ["index", "case", *sweep_vars, "status", "t_end", f"peak_abs_{metric}", "drift_early", "drift_late",
-            "error"]
+    return ["index", "case", *sweep_vars, "status", "t_end", f"peak_abs_{metric}", *DRIFT_COLUMNS, "error"]
 
 
 def legacy_header(sweep_vars, metric) -> list[str]:
@@ -101,60 +102,59 @@ def legacy_header(sweep_vars, metric) -> list[str]:
 
 
 def csv_line(o: dict) -> str:
-    early, late = o.get("drift", (NAN, NAN))
+    d = o.get("drift", NO_DRIFT)
     cells = [str(o["index"]), quote(o["case"]), *[value_text(v) for v in o["values"]], o["status"],
-             cosim.fmt(o["t_end"]), cosim.fmt(o["peak_abs"]), cosim.fmt(early), cosim.fmt(late), quote(o["error"])]
+             cosim.fmt(o["t_end"]), cosim.fmt(o["peak_abs"]), *[cosim.fmt(x) for x in d], quote(o["error"])]
     return ",".join(cells) + "\n"
 
 
 # -- the status (mirror of src/sweep/status.rs) -------------------------------------------------
 
 NAN = float("nan")
-LAG = 10.0  # s: the common period of the perturbations (P2)
+LAGS = (1.0, 10.0)  # s: the periods of the perturbations (P2)
 DECAY_MARGIN = 1e-3
 FLOOR = 1e-9
 STATUSES = ("settled", "growing", "toppled", "failed")
+DRIFT_COLUMNS = ("drift_1s_early", "drift_1s_late", "drift_10s_early", "drift_10s_late")
+NO_DRIFT = (NAN, NAN, NAN, NAN)
 
 
-def lag(start: float, stop: float) -> float:
-    return min(LAG, 0.5 * (stop - start))
+def lags(start: float, stop: float) -> list[float]:
+    return [min(lag, 0.5 * (stop - start)) for lag in LAGS]
 
 
-def drift(values, start: float, stop: float, step: float) -> tuple[float, float]:
-    """Peaks of |v[k] - v[k - m]| (m = L / step samples) over the early and the late half of the
-    samples k >= m; (nan, nan) when there are too few samples."""
-    m = round(lag(start, stop) / step)
-    if not m >= 1 or len(values) < m + 2:
-        return NAN, NAN
-    half = (len(values) - m) // 2
+def drift(values, start: float, stop: float, step: float) -> tuple:
+    """(1 s early, 1 s late, 10 s early, 10 s late): the peaks of |v[k] - v[k - m]| (m = L / step
+    samples) over the two windows of w samples before the end, w = (n - m_max) // 2; all nan when
+    there are too few samples."""
+    ms = [round(lag / step) for lag in lags(start, stop)]
+    if not all(m >= 1 for m in ms):
+        return NO_DRIFT
+    n = len(values)
+    m_max = max(ms)
+    if n < m_max + 2:
+        return NO_DRIFT
+    w = (n - m_max) // 2
 
-    def peak(a, b):
+    def peak(m, a, b):
         p = 0.0
         for k in range(a, b):
             d = abs(values[k] - values[k - m])
             if d > p:
                 p = d
         return p
-    return peak(m, m + half), peak(m + half, len(values))
+    (e1, e10), (l1, l10) = [peak(m, n - 2 * w, n - w) for m in ms], [peak(m, n - w, n) for m in ms]
+    return e1, l1, e10, l10
 
 
-def decide(d: tuple[float, float]) -> str:
-    early, late = d
+def forcing_lag(point: dict) -> int:
+    """Index into LAGS of the deciding lag: 1 (10 s) for pendulum.perturbation = 3 (0.1 Hz)."""
+    return 1 if point.get("pendulum.perturbation") == 3.0 else 0
+
+
+def decide(d, lag: int) -> str:
+    early, late = (d[0], d[1]) if lag == 0 else (d[2], d[3])
     return "settled" if late <= FLOOR or late <= (1.0 - DECAY_MARGIN) * early else "growing"
-
-
-def read_results(path) -> tuple[list[str], dict[int, dict]]:
-    """Header and rows of a results file (the last line of each index wins), as dicts."""
-    lines = pathlib.Path(path).read_text().splitlines()
-    if not lines:
-        return [], {}
-    head = parse_csv_line(lines[0])
-    rows = {}
-    for line in lines[1:]:
-        cells = parse_csv_line(line)
-        if len(cells) == len(head) and cells[0].isdigit():
-            rows[int(cells[0])] = dict(zip(head, cells))
-    return head, rows
 
 
 def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, retry_failed=False) -> set[int]:
@@ -205,13 +205,13 @@ def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, ret
                 continue
             if cells[s_col] not in STATUSES:
                 raise bad
-            cells[s_col + 3:s_col + 3] = ["NaN", "NaN"]
+            cells[s_col + 3:s_col + 3] = ["NaN"] * 4
         else:
             if cells[s_col] not in STATUSES:
                 raise bad
             if cells[s_col] in ("settled", "growing"):
                 try:
-                    now = decide((float(cells[s_col + 3]), float(cells[s_col + 4])))
+                    now = decide(tuple(float(c) for c in cells[s_col + 3:s_col + 7]), forcing_lag(s))
                 except ValueError:
                     raise bad from None
                 if now != cells[s_col]:
@@ -268,18 +268,18 @@ def _fmu_files(spec) -> dict:
     return paths
 
 
-def classify(r: cosim.RunResult, metric_col: int, start: float, stop: float, step: float):
+def classify(r: cosim.RunResult, metric_col: int, start: float, stop: float, step: float, lag: int = 0):
     """(status, t_end, peak |metric|, drift, error) of one run (as `classify` of src/sweep/mod.rs)."""
     vals = [abs(row[metric_col]) for row in r.rows if not math.isnan(row[metric_col])]
     peak = max(vals, default=0.0)
     peak = max(peak, 0.0)
     if r.ended_early is None:
         d = drift([row[metric_col] for row in r.rows], start, stop, step)
-        return decide(d), stop, peak, d, ""
+        return decide(d, lag), stop, peak, d, ""
     t, why = r.ended_early
     if "fmi2Terminated = true" in why:
-        return "toppled", t, peak, (NAN, NAN), ""
-    return "failed", t, peak, (NAN, NAN), why
+        return "toppled", t, peak, NO_DRIFT, ""
+    return "failed", t, peak, NO_DRIFT, why
 
 
 def _prepared(spec):
@@ -304,9 +304,9 @@ def run_points_fmpy(spec, indices) -> list[str]:
         try:
             r = prep.run(s)
             status, t_end, peak, d, err = classify(r, metric_col, prep.exp.get("start", 0.0), prep.exp["stop"],
-                                                   prep.exp["step"])
+                                                   prep.exp["step"], forcing_lag(s))
         except Exception as e:  # a failed point never stops the sweep
-            status, t_end, peak, d, err = "failed", NAN, NAN, (NAN, NAN), f"{type(e).__name__}: {e}"
+            status, t_end, peak, d, err = "failed", NAN, NAN, NO_DRIFT, f"{type(e).__name__}: {e}"
         lines.append(csv_line(dict(index=k, case=case, values=values, status=status, t_end=t_end,
                                    peak_abs=peak, drift=d, error=err)))
     return lines

@@ -67,6 +67,18 @@ enum Cmd {
         #[arg(long, default_value_t = 16)]
         collocation: usize,
     },
+    /// E6 with theory: the linear verdict of every cell of the two E6 gain maps
+    /// (`e6_linear_<actuator>.csv`) and, per map, plane and perturbation, the cells where the
+    /// simulated maps (`<results>/e6_gains_<actuator>.csv`) and the linear chart agree
+    /// (`e6_agreement.csv`, `e6_agreement.md`).
+    E6Theory {
+        /// Folder of the E6 results (read and written).
+        #[arg(long, default_value = "results/e6")]
+        results: PathBuf,
+        /// Chebyshev collocation intervals N.
+        #[arg(long, default_value_t = 16)]
+        collocation: usize,
+    },
     /// Run any experiment file: one CSV of the recorded traces per run.
     Run {
         /// The experiment file (JSON).
@@ -225,6 +237,20 @@ fn main() -> Result<()> {
             print!(
                 "{}",
                 hill_cosim::stability::report::paper_gains(&cal, delay, &opt)?
+            );
+        }
+        Cmd::E6Theory {
+            results,
+            collocation,
+        } => {
+            let opt = hill_cosim::stability::Options {
+                collocation,
+                ..Default::default()
+            };
+            std::fs::create_dir_all(&results)?;
+            print!(
+                "{}",
+                hill_cosim::stability::e6maps::run(Path::new("."), &results, &opt)?
             );
         }
         Cmd::Run { file, out } => {

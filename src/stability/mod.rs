@@ -33,17 +33,21 @@
 //! (`stance`, `experiments::e5`) and `nalgebra`, which the FMU binaries built from `hill_physics`
 //! have no use for. It calls only the physics' laws (no FMI).
 //!
-//! [`scan`] maps the rightmost real part over a Kp x Kd grid (the E6 gain maps); [`report`] tabulates
-//! the paper's gains (`hill stability`).
+//! [`scan`] maps the rightmost real part over a Kp x Kd grid; [`e6maps`] does so on the E6 gain
+//! maps' own grids and counts where simulation and theory agree (`hill e6-theory`); [`report`]
+//! tabulates the paper's gains (`hill stability`).
 
 pub mod collocation;
 pub mod dde;
+pub mod e6maps;
 pub mod loops;
 pub mod muscle_lin;
 pub mod report;
 pub mod scan;
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_e6;
 #[cfg(test)]
 mod tests_muscle;
 #[cfg(test)]

@@ -5,7 +5,8 @@
 //! Each finished point is appended at once as one line of a CSV results file, keyed by the point
 //! index, so an interrupted sweep restarted on the same file skips the points already there
 //! (resume). Columns: `index`, `case`, one per sweep variable, `status`, `t_end`,
-//! `peak_abs_<metric>`, `drift_early`, `drift_late`, `error`:
+//! `peak_abs_<metric>`, `drift_1s_early`, `drift_1s_late`, `drift_10s_early`, `drift_10s_late`,
+//! `error`:
 //!
 //! - `status`: `settled` or `growing` (the run reached the stop time; which one by the drift
 //!   test of [`status`]), `toppled` (an FMU ended the run with fmi2Discard + fmi2Terminated, e.g.
@@ -14,8 +15,8 @@
 //!   terminating; `error` says why). A failed point does not stop the sweep.
 //! - `peak_abs_<metric>`: max |metric| over the recorded communication points (metric: the first
 //!   recorded variable unless given).
-//! - `drift_early`, `drift_late`: the peaks of |metric(t) - metric(t - L)| in the two windows of
-//!   [`status`] (NaN for toppled and failed runs).
+//! - `drift_<L>_early`, `drift_<L>_late`: the peaks of |metric(t) - metric(t - L)| (L = 1 s,
+//!   10 s) in the two windows of [`status`] (NaN for toppled and failed runs).
 //!
 //! Resuming recomputes the status of every line from its columns with the current test
 //! ([`status::decide`]) and rewrites the file when one changed. A file of the older format
@@ -135,10 +136,9 @@ pub fn header(sweep_vars: &[String], metric: &str) -> Vec<String> {
         "status".to_string(),
         "t_end".to_string(),
         format!("peak_abs_{metric}"),
-        "drift_early".to_string(),
-        "drift_late".to_string(),
-        "error".to_string(),
     ]);
+    h.extend(status::DRIFT_COLUMNS.iter().map(|c| c.to_string()));
+    h.extend(["error".to_string()]);
     h
 }
 
@@ -161,8 +161,7 @@ impl Outcome {
         cells.push(self.status.as_str().to_string());
         cells.push(format!("{}", self.t_end));
         cells.push(format!("{}", self.peak_abs));
-        cells.push(format!("{}", self.drift.early));
-        cells.push(format!("{}", self.drift.late));
+        cells.extend(self.drift.cells().iter().map(|x| format!("{x}")));
         cells.push(quote(&self.error));
         cells.join(",") + "\n"
     }
@@ -172,9 +171,8 @@ impl Outcome {
 pub fn classify(
     r: &RunResult,
     metric_col: usize,
-    start: f64,
-    stop: f64,
-    step: f64,
+    (start, stop, step): (f64, f64, f64),
+    lag: usize,
 ) -> (Status, f64, f64, Drift, String) {
     let peak = r
         .rows
@@ -185,7 +183,7 @@ pub fn classify(
         None => {
             let values: Vec<f64> = r.rows.iter().map(|row| row[metric_col]).collect();
             let d = status::drift(&values, start, stop, step);
-            (status::decide(d), stop, peak, d, String::new())
+            (status::decide(d, lag), stop, peak, d, String::new())
         }
         Some((t, why)) if why.contains("fmi2Terminated = true") => {
             (Status::Toppled, *t, peak, Drift::NONE, String::new())
@@ -255,7 +253,12 @@ fn run_point(
     );
     LOG.with(|l| l.borrow_mut().clear());
     let (status, t_end, peak_abs, drift, error) = match prep.run(set) {
-        Ok(r) => classify(&r, metric_col, start, stop, step),
+        Ok(r) => classify(
+            &r,
+            metric_col,
+            (start, stop, step),
+            status::forcing_lag(set),
+        ),
         Err(e) => {
             let log = LOG.with(|l| l.borrow().join("; "));
             let log = if log.is_empty() {
@@ -358,16 +361,21 @@ fn read_done(
             }
             Status::parse(&cells[s_col]).ok_or_else(bad)?;
             let nan = format!("{}", f64::NAN);
-            cells.splice(s_col + 3..s_col + 3, [nan.clone(), nan]);
+            cells.splice(
+                s_col + 3..s_col + 3,
+                [nan.clone(), nan.clone(), nan.clone(), nan],
+            );
         } else {
             let stored = Status::parse(&cells[s_col]).ok_or_else(bad)?;
             if stored.upright() {
                 let num = |c: &str| c.parse::<f64>().map_err(|_| bad());
-                let d = Drift {
-                    early: num(&cells[s_col + 3])?,
-                    late: num(&cells[s_col + 4])?,
-                };
-                let now = status::decide(d);
+                let d = Drift::from_cells([
+                    num(&cells[s_col + 3])?,
+                    num(&cells[s_col + 4])?,
+                    num(&cells[s_col + 5])?,
+                    num(&cells[s_col + 6])?,
+                ]);
+                let now = status::decide(d, status::forcing_lag(set));
                 if now != stored {
                     cells[s_col] = now.as_str().to_string();
                     changed = true;

@@ -7,27 +7,33 @@
 //!   topple angle, 30 deg); `failed`: the run returned an error or an FMU discarded a step
 //!   without terminating.
 //! - A run that reaches the stop time is `settled` or `growing` by its **drift**, the change of
-//!   the metric (beta) over one lag L: d(t) = beta(t) - beta(t - L), with L = [`LAG`] = 10 s, the
-//!   common period of the perturbations (P2) (the 1 Hz and 0.1 Hz sines repeat after 10 s, the
-//!   ramp is constant after 1 s). A loop that converges to its forced periodic response or to an
-//!   equilibrium has d -> 0; a growing oscillation, a bounded (e.g. stimulation-clipped) limit
-//!   cycle, or any response not locked to the forcing keeps d away from 0. The samples with
-//!   t >= start + L are split by index into an early and a late half (with 20 s runs: [10, 15) s
-//!   and [15, 20] s), and `drift_early` / `drift_late` are the peaks of |d| over each half.
-//! - **settled** if `drift_late <= `[`FLOOR`] (converged to the rounding of the solvers) or
-//!   `drift_late <= (1 - `[`DECAY_MARGIN`]`) drift_early` (the envelope of the free motion decays
-//!   by at least 0.1 % over the 5 s between the windows: a decay rate below about -2e-4 1/s);
-//!   **growing** otherwise, i.e. the late-window peak of |d| is not clearly below the early one:
-//!   growing and bounded oscillations alike, and loops that decay more slowly than the margin
-//!   (which the 20 s horizon cannot tell from marginal ones).
-//! - Runs shorter than 2 L use L = half the run (then d vanishes in steady state only for the
-//!   forcing periods that divide L: such short runs are for tests, not for verdicts).
+//!   the metric (beta) over a lag L: d_L(t) = beta(t) - beta(t - L), for the two lags of
+//!   [`LAGS`], L = 1 s and L = 10 s, the periods of the perturbations (P2). The lag that decides
+//!   is the point's forcing period ([`forcing_lag`]): 10 s for the 0.1 Hz sine
+//!   (`pendulum.perturbation` = 3), 1 s for the 1 Hz sine, the ramp (constant after 1 s) and no
+//!   perturbation. A loop that converges to its forced periodic response or to an equilibrium
+//!   has d_L -> 0; a growing oscillation, a bounded (e.g. stimulation-clipped) limit cycle, or
+//!   any response not locked to the forcing keeps it away from 0. Two windows at the end of the
+//!   run, each of W = (T - 10 s) / 2 (T the run's length; with 20 s runs: early [10, 15) s, late
+//!   [15, 20] s), give the peaks of |d_L| over each, for both lags: the columns
+//!   `drift_1s_early`, `drift_1s_late`, `drift_10s_early`, `drift_10s_late`.
+//! - **settled** if for the deciding lag `late <= `[`FLOOR`] (converged to the rounding of the
+//!   solvers) or `late <= (1 - `[`DECAY_MARGIN`]`) early` (the envelope of the free motion
+//!   decays by at least 0.1 % over the 5 s between the windows: a decay rate below about
+//!   -2e-4 1/s); **growing** otherwise, i.e. the late-window peak of |d_L| is not clearly below
+//!   the early one: growing and bounded oscillations alike, and loops that decay more slowly
+//!   than the margin (which the 20 s horizon cannot tell from marginal ones). With the 10 s lag
+//!   and 20 s runs the early window compares beta on [10, 15) s with [0, 5) s, so a slow
+//!   transient still large at 5-10 s can make a stable loop read as growing (finite horizon).
+//! - Runs shorter than 20 s use the lags min(L, T / 2) (then d_L vanishes in steady state only
+//!   for the forcing periods that divide the lag: such short runs are for tests, not verdicts).
 //!
-//! Indices, not times, define the windows: L / step samples (rounded), so that the Rust and the
-//! Python masters, whose time grids may differ in the last bit, compare the same samples.
+//! Indices, not times, define the windows: L / step samples (rounded), the windows counted from
+//! the last sample, so that the Rust and the Python masters, whose time grids may differ in the
+//! last bit, compare the same samples.
 
-/// The lag L of the drift (s): the common period of the perturbations of (P2).
-pub const LAG: f64 = 10.0;
+/// The lags L of the drift (s): the periods of the perturbations of (P2).
+pub const LAGS: [f64; 2] = [1.0, 10.0];
 /// Relative decay of the drift peak from the early to the late window needed for `settled`.
 pub const DECAY_MARGIN: f64 = 1e-3;
 /// Late-window drift peak (in the metric's unit, rad for beta) at or below which a run counts as
@@ -70,35 +76,71 @@ impl Status {
     }
 }
 
-/// The peaks of |beta(t) - beta(t - L)| over the early and the late window (module doc).
+/// The peaks of |beta(t) - beta(t - L)| over the early and the late window, per lag of
+/// [`LAGS`] (module doc).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drift {
-    pub early: f64,
-    pub late: f64,
+    pub early: [f64; 2],
+    pub late: [f64; 2],
 }
 
 impl Drift {
-    /// Both NaN: no drift (a toppled or failed run, or too few samples).
+    /// All NaN: no drift (a toppled or failed run, or too few samples).
     pub const NONE: Drift = Drift {
-        early: f64::NAN,
-        late: f64::NAN,
+        early: [f64::NAN; 2],
+        late: [f64::NAN; 2],
     };
+
+    /// The four values in the order of the CSV columns (1 s early, late, 10 s early, late).
+    pub fn cells(&self) -> [f64; 4] {
+        [self.early[0], self.late[0], self.early[1], self.late[1]]
+    }
+
+    /// From the four CSV values.
+    pub fn from_cells(c: [f64; 4]) -> Self {
+        Drift {
+            early: [c[0], c[2]],
+            late: [c[1], c[3]],
+        }
+    }
 }
 
-/// The lag used for a run from `start` to `stop` (module doc).
-pub fn lag(start: f64, stop: f64) -> f64 {
-    LAG.min(0.5 * (stop - start))
+/// The CSV column names of [`Drift::cells`].
+pub const DRIFT_COLUMNS: [&str; 4] = [
+    "drift_1s_early",
+    "drift_1s_late",
+    "drift_10s_early",
+    "drift_10s_late",
+];
+
+/// The index into [`LAGS`] of the lag that decides a point (module doc): 1 (10 s) when the
+/// point sets `pendulum.perturbation` to 3 (the 0.1 Hz sine), else 0 (1 s).
+pub fn forcing_lag(set: &std::collections::BTreeMap<String, crate::master::Value>) -> usize {
+    match set.get("pendulum.perturbation") {
+        Some(crate::master::Value::Number(x)) if *x == 3.0 => 1,
+        _ => 0,
+    }
+}
+
+/// The lags used for a run from `start` to `stop` (module doc).
+pub fn lags(start: f64, stop: f64) -> [f64; 2] {
+    LAGS.map(|l| l.min(0.5 * (stop - start)))
 }
 
 /// The drift of the samples `values` (one per communication step `step`, from `start` to `stop`).
 pub fn drift(values: &[f64], start: f64, stop: f64, step: f64) -> Drift {
-    let m = (lag(start, stop) / step).round();
-    if !(m >= 1.0) || values.len() < m as usize + 2 {
+    let ms = lags(start, stop).map(|l| (l / step).round());
+    if !ms.iter().all(|&m| m >= 1.0) {
         return Drift::NONE;
     }
-    let m = m as usize;
-    let half = (values.len() - m) / 2;
-    let peak = |from: usize, to: usize| {
+    let ms = ms.map(|m| m as usize);
+    let n = values.len();
+    let m_max = ms[0].max(ms[1]);
+    if n < m_max + 2 {
+        return Drift::NONE;
+    }
+    let w = (n - m_max) / 2;
+    let peak = |m: usize, from: usize, to: usize| {
         let mut p = 0.0f64;
         for k in from..to {
             let d = (values[k] - values[k - m]).abs();
@@ -109,14 +151,16 @@ pub fn drift(values: &[f64], start: f64, stop: f64, step: f64) -> Drift {
         p
     };
     Drift {
-        early: peak(m, m + half),
-        late: peak(m + half, values.len()),
+        early: ms.map(|m| peak(m, n - 2 * w, n - w)),
+        late: ms.map(|m| peak(m, n - w, n)),
     }
 }
 
-/// The status of a run that reached its stop time, from its drift (module doc).
-pub fn decide(d: Drift) -> Status {
-    if d.late <= FLOOR || d.late <= (1.0 - DECAY_MARGIN) * d.early {
+/// The status of a run that reached its stop time, from its drift and the index `lag` of the
+/// deciding lag (module doc).
+pub fn decide(d: Drift, lag: usize) -> Status {
+    let j = lag.min(1);
+    if d.late[j] <= FLOOR || d.late[j] <= (1.0 - DECAY_MARGIN) * d.early[j] {
         Status::Settled
     } else {
         Status::Growing
@@ -159,7 +203,10 @@ mod tests {
                 // The run ended early: the master's status, not the drift's.
                 Some(_) if want == "toppled" => Status::Toppled,
                 Some(k) => panic!("{name}: NaN at {k}"),
-                None => decide(drift(v, 0.0, 20.0, 0.02)),
+                None => decide(
+                    drift(v, 0.0, 20.0, 0.02),
+                    usize::from(name.contains("0.1Hz")),
+                ),
             };
             assert_eq!(
                 got.as_str(),
@@ -187,24 +234,40 @@ mod tests {
             (0.02, Status::Growing),
         ] {
             let v = sampled(|t| forced(t) + free(t, s));
-            assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001)), want, "rate {s}");
+            assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001), 0), want, "rate {s}");
         }
         // A ramp to an offset (no oscillation left): settled; a clipped oscillation: growing.
         let v = sampled(|t| 0.01 * t.min(1.0) + 0.005 * (-2.0 * t).exp());
-        assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001)), Status::Settled);
+        assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001), 0), Status::Settled);
         let v = sampled(|t| (0.2 * (2.0 * PI * 0.53 * t).sin()).clamp(-0.1, 0.1));
-        assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001)), Status::Growing);
+        for lag in [0, 1] {
+            assert_eq!(decide(drift(&v, 0.0, 20.0, 0.001), lag), Status::Growing);
+        }
         // The 0.1 Hz forcing repeats after L = 10 s: its steady response alone is settled.
         let v = sampled(|t| 0.05 * (0.2 * PI * t).sin());
         let d = drift(&v, 0.0, 20.0, 0.001);
-        assert!(d.late < 1e-12 && decide(d) == Status::Settled, "{d:?}");
+        assert!(
+            d.late[1] < 1e-12 && decide(d, 1) == Status::Settled,
+            "{d:?}"
+        );
     }
 
     #[test]
     fn too_short_runs_have_no_drift() {
         let d = drift(&[0.0, 1.0], 0.0, 0.001, 0.001);
-        assert!(d.early.is_nan() && d.late.is_nan(), "{d:?}");
-        assert!(decide(Drift::NONE) == Status::Growing);
+        assert!(d.cells().iter().all(|x| x.is_nan()), "{d:?}");
+        assert_eq!(
+            Drift::from_cells([1.0, 2.0, 3.0, 4.0]).cells(),
+            [1.0, 2.0, 3.0, 4.0]
+        );
+        assert!(decide(Drift::NONE, 0) == Status::Growing);
+        let mut set = std::collections::BTreeMap::new();
+        assert_eq!(forcing_lag(&set), 0);
+        set.insert(
+            "pendulum.perturbation".to_string(),
+            crate::master::Value::Number(3.0),
+        );
+        assert_eq!(forcing_lag(&set), 1);
         for s in ["settled", "growing", "toppled", "failed"] {
             assert_eq!(Status::parse(s).map(Status::as_str), Some(s));
         }

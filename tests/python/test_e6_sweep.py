@@ -216,7 +216,8 @@ def test_status_of_the_shared_traces(tmp_path):
     cols = list(zip(*[[float(c) for c in line.split(",")] for line in lines[1:]]))
     for name, col in zip(head[1:], cols[1:]):
         want = name.split("_")[0]
-        got = "toppled" if any(math.isnan(v) for v in col) else sweep.decide(sweep.drift(list(col), 0.0, STOP, STEP))
+        lag = 1 if "0.1Hz" in name else 0
+        got = "toppled" if any(math.isnan(v) for v in col) else sweep.decide(sweep.drift(list(col), 0.0, STOP, STEP), lag)
         assert got == want, (name, sweep.drift(list(col), 0.0, STOP, STEP))
 
 
@@ -250,6 +251,7 @@ def test_resume_recomputes_the_status_alike(hill, tmp_path):
         assert out.read_text() == text, master
     # (2) an older file (status upright, no drift columns): its upright points run again.
     legacy_cols = [i for i, h in enumerate(head.split(",")) if not h.startswith("drift_")]
+    assert len(legacy_cols) == len(head.split(",")) - 4
     def legacy(line):
         c = sweep.parse_csv_line(line)
         c[s_col] = "upright" if c[s_col] in ("settled", "growing") else c[s_col]
