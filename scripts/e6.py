@@ -21,8 +21,13 @@ controller at 1 Hz (12.6 s), as upright):
   steps of 50 and Kd 0..1000 N m s/rad in steps of 25, muscle Kp 0..4, Kd 0..2 in steps of 0.1
   and 0.05; the paper's gains (torque 500 / 500, muscle 1 / 0.3) are grid points.
 
-Each point is classified upright / toppled (the pendulum FMU ends the run at |theta| = 30 deg)
-with its peak |beta|.
+Each point's status is settled / growing / toppled / failed (src/sweep/status.rs, mirrored in
+scripts/sweep.py): toppled when the pendulum FMU ends the run at |theta| = 30 deg; of the runs that
+reach 20 s, settled when the drift |beta(t) - beta(t - L)| (L the forcing period, 1 s or 10 s)
+decays from the window 10-15 s to 15-20 s, growing otherwise (growing and bounded, e.g.
+stimulation-clipped, oscillations). The gain maps carry the linear stability boundary of
+`hill e6-theory` (results/e6/e6_linear_<actuator>.csv; run by `maps` when missing) and
+`e6_agreement.md` counts the cells where simulation and theory agree.
 """
 from __future__ import annotations
 
@@ -157,15 +162,14 @@ def load(results: pathlib.Path, name: str):
 
 
 def better(a, b) -> bool:
-    """Actuator result a did better than b (as in src/experiments/e5.rs): upright where b toppled,
-    both upright with a smaller peak |beta|, or both toppled and a later."""
-    (sa, ta, pa), (sb, tb, pb) = a, b
-    if sa == "upright" and sb == "toppled":
+    """Actuator result a did better than b: a settled loop beats a growing or toppled one; of two
+    settled loops the one with the smaller peak |beta|. A growing or toppled loop is never better
+    (issue: toppling later is not better)."""
+    (sa, _, pa), (sb, _, pb) = a, b
+    if sa == "settled" and sb in ("growing", "toppled"):
         return True
-    if sa == "upright" and sb == "upright":
+    if sa == "settled" and sb == "settled":
         return pa < pb
-    if sa == "toppled" and sb == "toppled":
-        return ta > tb
     return False
 
 
@@ -173,29 +177,46 @@ def outcome(row):
     return (row["status"], float(row["t_end"]), float(row["peak_abs_pendulum.beta"]))
 
 
-def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=()):
-    """grid[(x, y)] = (status, t_end, peak): colour = peak |beta| (deg, log) where upright,
-    grey where toppled, red where failed."""
+UPRIGHT = ("settled", "growing")
+PEAK_NORM = (0.05, 30.0)  # deg, log colour scale of the peak |beta| (30 deg: the topple angle)
+
+
+def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
+    """grid[(x, y)] = (status, t_end, peak). Colour: peak |beta| (deg, log) of the settled cells
+    (viridis) and of the growing ones (orange-red, marked x), grey where toppled, black where failed.
+    `linear`: {name: (Z, style)} with Z[i, j] the rightmost real part at (xs[j], ys[i]); its zero
+    contour (the linear stability boundary) is drawn over the cells."""
     import matplotlib.colors as mcolors
     import numpy as np
     if not xs or not ys:
         ax.set_title(f"{title} (no results yet)", fontsize=9)
         return None
-    Z = np.full((len(ys), len(xs)), np.nan)
+    S = np.full((len(ys), len(xs)), np.nan)
+    G = np.full((len(ys), len(xs)), np.nan)
     T = np.zeros((len(ys), len(xs)))
     for i, y in enumerate(ys):
         for j, x in enumerate(xs):
-            s, t, p = grid.get((x, y), ("missing", 0, 0))
-            if s == "upright":
-                Z[i, j] = max(math.degrees(p), 1e-3)
-            T[i, j] = {"upright": 0, "toppled": 1, "failed": 2}.get(s, 3)
+            st, t, p = grid.get((x, y), ("missing", 0, 0))
+            if st == "settled":
+                S[i, j] = max(math.degrees(p), PEAK_NORM[0])
+            elif st == "growing":
+                G[i, j] = max(math.degrees(p), PEAK_NORM[0])
+            T[i, j] = {"settled": 0, "growing": 0, "toppled": 1, "failed": 2}.get(st, 3)
     dx = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
     dy = (ys[1] - ys[0]) / 2 if len(ys) > 1 else 0.5
     ext = [xs[0] - dx, xs[-1] + dx, ys[0] - dy, ys[-1] + dy]
-    cat = mcolors.ListedColormap(["white", "0.55", "tab:red", "black"])
+    cat = mcolors.ListedColormap(["white", "0.6", "black", "white"])
     ax.imshow(T, origin="lower", extent=ext, aspect="auto", cmap=cat, vmin=-0.5, vmax=3.5, interpolation="nearest")
-    im = ax.imshow(Z, origin="lower", extent=ext, aspect="auto", cmap="viridis",
-                   norm=mcolors.LogNorm(vmin=0.5, vmax=30), interpolation="nearest")
+    norm = mcolors.LogNorm(*PEAK_NORM)
+    im_s = ax.imshow(S, origin="lower", extent=ext, aspect="auto", cmap="viridis", norm=norm, interpolation="nearest")
+    im_g = ax.imshow(G, origin="lower", extent=ext, aspect="auto", cmap="OrRd", norm=norm, interpolation="nearest")
+    gi, gj = np.nonzero(~np.isnan(G))
+    if len(gi):  # hatch the growing cells, so they read as such also in greyscale
+        ax.scatter([xs[j] for j in gj], [ys[i] for i in gi], marker="x", s=4, c="k", linewidths=0.4)
+    for name, (Z, style) in (linear or {}).items():
+        if np.nanmin(Z) < 0 < np.nanmax(Z):
+            ax.contour(xs, ys, Z, levels=[0.0], colors="k", linewidths=style.get("lw", 1.6),
+                       linestyles=style.get("ls", "solid"))
     for (x, y, label) in marks:
         ax.plot([x], [y], marker="*", ms=13, mec="white", mfc="tab:red", ls="")
         ax.annotate(label, (x, y), xytext=(4, 4), textcoords="offset points", color="tab:red", fontsize=7)
@@ -203,7 +224,56 @@ def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=()):
     ax.set_xlabel(xlabel, fontsize=8)
     ax.set_ylabel(ylabel, fontsize=8)
     ax.tick_params(labelsize=7)
-    return im
+    return im_s, im_g
+
+
+def legend_and_bars(fig, axes, ims, linear_names=()):
+    """The two colour bars (settled / growing peak |beta|) and a legend of the categories and the
+    linear boundaries, outside the panels."""
+    import matplotlib.lines as mlines
+    import matplotlib.patches as mpatches
+    if ims is None:
+        return
+    im_s, im_g = ims
+    fig.colorbar(im_s, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], settled")
+    fig.colorbar(im_g, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], growing (x)")
+    handles = [mpatches.Patch(color="0.6", label="toppled (|theta| = 30 deg before 20 s)"),
+               mpatches.Patch(color="black", label="failed"),
+               mpatches.Patch(facecolor=im_g.cmap(0.6), label="growing: upright at 20 s, not decaying (x)")]
+    styles = {"linear": ("solid", "linear stability boundary (Re s = 0)"),
+              "concentric": ("dashed", "boundary, both muscles concentric"),
+              "eccentric": ("dotted", "boundary, both muscles eccentric")}
+    for n in linear_names:
+        ls, lab = styles[n]
+        handles.append(mlines.Line2D([], [], color="k", ls=ls, label=lab))
+    handles.append(mlines.Line2D([], [], color="tab:red", marker="*", ls="", label="paper's gains / E5 calibration"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), fontsize=8, frameon=False)
+
+
+def linear_grids(out, act, plane, xs, ys):
+    """{name: (Z, style)} from e6_linear_<act>.csv for one plane: the worst-branch abscissa, and
+    for the muscles also the concentric and the eccentric one."""
+    import csv as _csv
+    import numpy as np
+    f = out / f"e6_linear_{act}.csv"
+    if not f.exists():
+        return {}
+    cols = {"linear": ("abscissa_per_s", {"lw": 1.8})}
+    if act == "muscles":
+        cols["concentric"] = ("abscissa_concentric", {"lw": 1.0, "ls": "dashed"})
+        cols["eccentric"] = ("abscissa_eccentric", {"lw": 1.0, "ls": "dotted"})
+    Z = {n: np.full((len(ys), len(xs)), np.nan) for n in cols}
+    xi = {x: j for j, x in enumerate(xs)}
+    yi = {y: i for i, y in enumerate(ys)}
+    for r in _csv.DictReader(open(f)):
+        if r["plane"] != plane:
+            continue
+        j, i = xi.get(float(r["Kp"])), yi.get(float(r["Kd"]))
+        if i is None or j is None:
+            continue
+        for n, (c, _) in cols.items():
+            Z[n][i, j] = float(r[c])
+    return {n: (Z[n], cols[n][1]) for n in cols}
 
 
 def grid_of(rows, case, xvar, yvar):
@@ -218,7 +288,7 @@ def grid_of(rows, case, xvar, yvar):
 
 def save(fig, out, stem):
     for ext in ("png", "svg"):
-        fig.savefig(out / f"{stem}.{ext}", dpi=130)
+        fig.savefig(out / f"{stem}.{ext}", dpi=130, bbox_inches="tight")
 
 
 def cmd_maps(a):
@@ -226,37 +296,52 @@ def cmd_maps(a):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     out = pathlib.Path(a.results)
+    exp = {n: json.loads((EXP / f"{n}.json").read_text()) for n in FILES}
+    sv = exp["e6_gains_muscles"]["start_values"]
+    calib = (f"delay {sv['ctrl.delay']:g} s, r = {sv['pendulum.r_moment']:g} m, u0 = {sv['ctrl.u0']:g}, "
+             f"stim_gain = {sv['ctrl.stim_gain']:.4f}, l_MTC0 = {sv['pendulum.l_MTC0']:.4f} m")
     md = ["## E6: stability maps (beyond the paper)\n",
-          "Each point is one 20-s co-simulation through the FMUs (1 ms Gauss-Seidel, delay 0.1 s, the E5 calibration), "
-          "classified upright / toppled (|theta| reached 30 deg) with its peak |beta|. Colour: peak |beta| in deg where "
-          "upright (log scale), grey: toppled, red: failed. Stars: the paper's gains / the E5 calibration.\n"]
+          f"Each point is one 20-s co-simulation through the FMUs (1 ms Gauss-Seidel, {calib}), classified settled "
+          "(the drift |beta(t) - beta(t - L)|, L = the forcing period, decays from 10-15 s to 15-20 s), growing "
+          "(upright at 20 s but not decaying: growing or bounded oscillation), toppled (|theta| reached 30 deg) or "
+          "failed. Colour: peak |beta| in deg (log scale) of the settled cells (viridis) and of the growing ones "
+          "(orange-red, marked x), grey: toppled, black: failed. Black lines on the gain maps: the linear stability "
+          "boundary at the upright (`hill e6-theory`; muscles: solid = every branch of the force-velocity kink "
+          "stable, dashed / dotted = both concentric / both eccentric). Stars: the paper's gains / the E5 "
+          "calibration.\n"]
+    if any(load(out, n) for n in ("e6_gains_torque", "e6_gains_muscles")) and not (out / "e6_agreement.md").exists():
+        subprocess.run([str(ROOT / "target/release/hill"), "e6-theory", "--results", str(out)], check=True,
+                       capture_output=True)
     arm = load(out, "e6_arm_cocontraction")
     if arm:
-        fig, axes = plt.subplots(3, 3, figsize=(12, 10), constrained_layout=True)
-        region, im = {}, None
+        fig, axes = plt.subplots(3, 3, figsize=(15, 12), constrained_layout=True)
+        region, ims = {}, None
         for i, (_, m) in enumerate(MODES):
             for j, (_, p) in enumerate(PERTS):
                 xs, ys, g = grid_of(arm, f"{m} | {p}", "pendulum.r_moment", "ctrl.u0")
-                im = heat(axes[i][j], xs, ys, g, f"muscles, {m} / {p}", "moment arm r [m]", "co-contraction u0",
-                          [(0.08, 0.06, "E5")]) or im
+                ims = heat(axes[i][j], xs, ys, g, f"muscles, {m} (paper gains) / {p}", "moment arm r [m]",
+                           "co-contraction u0 [1]", [(0.08, 0.06, "E5")]) or ims
                 region[(m, p)] = g
-        if im is not None:
-            fig.colorbar(im, ax=axes, shrink=0.6, label="peak |beta| [deg] (upright)")
+        fig.suptitle(f"E6: moment arm x co-contraction, muscle pair, delay {sv['ctrl.delay']:g} s, "
+                     f"stim_gain {sv['ctrl.stim_gain']:.4f}, l_MTC0 {sv['pendulum.l_MTC0']:.4f} m", fontsize=11)
+        legend_and_bars(fig, axes, ims)
         save(fig, out, "e6_arm_cocontraction")
         plt.close(fig)
         # Claim 3: without feedback the muscle-driven pendulum does not topple (all perturbations).
         keys = sorted(region[("none", "ramp")])
-        ok = [k for k in keys if all(region[("none", p)].get(k, ("x",))[0] == "upright" for _, p in PERTS)]
+        ok = [k for k in keys if all(region[("none", p)].get(k, ("x",))[0] in UPRIGHT for _, p in PERTS)]
+        ok_s = [k for k in keys if all(region[("none", p)].get(k, ("x",))[0] == "settled" for _, p in PERTS)]
         md.append(f"**Claim 3** (no feedback, the muscles do not topple, all three perturbations) holds at "
-                  f"{len(ok)} of {len(keys)} (r, u0) points. Co-contraction values u0 that keep it upright in all three perturbations, per moment arm "
-                  f"(no feedback; and with the paper's P and PID muscle gains):\n")
-        md.append("| r [m] | u0 upright, no feedback | P | PID |")
+                  f"{len(ok)} of {len(keys)} (r, u0) points (upright at 20 s); the loop settles in all three at "
+                  f"{len(ok_s)}. Co-contraction values u0 that keep it settled in all three perturbations, per moment "
+                  f"arm (no feedback; and with the paper's P and PID muscle gains):\n")
+        md.append("| r [m] | u0 settled, no feedback | P | PID |")
         md.append("|---|---|---|---|")
         for r in sorted({k[0] for k in keys}):
             us = sorted(k[1] for k in keys if k[0] == r)
             cells = []
             for m in ("none", "P", "PID"):
-                up = [u for u in us if all(region[(m, p)].get((r, u), ("x",))[0] == "upright" for _, p in PERTS)]
+                up = [u for u in us if all(region[(m, p)].get((r, u), ("x",))[0] == "settled" for _, p in PERTS)]
                 cells.append(ranges(up, us))
             md.append(f"| {r:g} | " + " | ".join(cells) + " |")
         md.append("")
@@ -264,18 +349,25 @@ def cmd_maps(a):
     for act, rows in gains.items():
         if not rows:
             continue
-        fig, axes = plt.subplots(2, 3, figsize=(12, 7), constrained_layout=True)
+        fig, axes = plt.subplots(2, 3, figsize=(16, 9.5), constrained_layout=True)
         kp, ki, kd = PAPER[act]
-        unit = "N m/rad" if act == "torque" else "1/rad"
+        xu, yu = ("N m/rad", "N m s/rad") if act == "torque" else ("1/rad", "s/rad")
+        ims, names = None, ()
         for i, plane in enumerate(("PD", "PID")):
             for j, (_, p) in enumerate(PERTS):
                 xs, ys, g = grid_of(rows, f"{plane} | {p}", "ctrl.Kp", "ctrl.Kd")
                 marks = [(kp, 0.0, "P (paper)")] if plane == "PD" else [(kp, kd, "PID (paper)")]
-                im = heat(axes[i][j], xs, ys, g, f"{act}, {plane} (Ki = {0 if plane == 'PD' else ki:g}) / {p}",
-                          f"Kp [{unit}]", f"Kd [{unit} s]", marks)
-        fig.colorbar(im, ax=axes, shrink=0.6, label="peak |beta| [deg] (upright)")
+                lin = linear_grids(out, act, plane, xs, ys)
+                names = tuple(lin) or names
+                ims = heat(axes[i][j], xs, ys, g, f"{act}, {plane} (Ki = {0 if plane == 'PD' else ki:g}) / {p}",
+                           f"Kp [{xu}]", f"Kd [{yu}]", marks, lin) or ims
+        what = f"torque generator, delay {sv['ctrl.delay']:g} s" if act == "torque" else f"muscle pair ({calib})"
+        fig.suptitle(f"E6: Kp x Kd, {what}, 20 s runs", fontsize=11)
+        legend_and_bars(fig, axes, ims, names)
         save(fig, out, f"e6_gains_{act}")
         plt.close(fig)
+    if (out / "e6_agreement.md").exists():
+        md.append((out / "e6_agreement.md").read_text())
     if gains["torque"] and gains["muscles"]:
         md += claims_4_5(out, gains, plt)
     (out / "e6_maps.md").write_text("\n".join(md) + "\n")

@@ -20,7 +20,7 @@ of its "sweep", in the order of the Rust master's `Prepared::points`) is one co-
   definition; see its doc): the peaks of |beta(t) - beta(t - L)| for L = 1 s and 10 s (the
   perturbations' periods) over the windows [10, 15) and [15, 20] s; with the point's forcing
   period as L (10 s for pendulum.perturbation = 3, else 1 s), settled if the late peak is at
-  most 1e-9 or at most 0.999 times the early one, growing otherwise (growing and bounded
+  most 1e-9 or at most 0.99 times the early one, growing otherwise (growing and bounded
   oscillations alike). A point that fails (e.g. a parameter the FMU refuses) is
   reported `failed` with its error and the sweep goes on; a task lost with its worker marks its
   points failed. A restarted sweep reads the file and skips the points already in it (resume);
@@ -112,7 +112,7 @@ def csv_line(o: dict) -> str:
 
 NAN = float("nan")
 LAGS = (1.0, 10.0)  # s: the periods of the perturbations (P2)
-DECAY_MARGIN = 1e-3
+DECAY_MARGIN = 1e-2
 FLOOR = 1e-9
 STATUSES = ("settled", "growing", "toppled", "failed")
 DRIFT_COLUMNS = ("drift_1s_early", "drift_1s_late", "drift_10s_early", "drift_10s_late")
@@ -155,6 +155,20 @@ def forcing_lag(point: dict) -> int:
 def decide(d, lag: int) -> str:
     early, late = (d[0], d[1]) if lag == 0 else (d[2], d[3])
     return "settled" if late <= FLOOR or late <= (1.0 - DECAY_MARGIN) * early else "growing"
+
+
+def read_results(path) -> tuple[list[str], dict[int, dict]]:
+    """Header and rows of a results file (the last line of each index wins), as dicts."""
+    lines = pathlib.Path(path).read_text().splitlines()
+    if not lines:
+        return [], {}
+    head = parse_csv_line(lines[0])
+    rows = {}
+    for line in lines[1:]:
+        cells = parse_csv_line(line)
+        if len(cells) == len(head) and cells[0].isdigit():
+            rows[int(cells[0])] = dict(zip(head, cells))
+    return head, rows
 
 
 def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, retry_failed=False) -> set[int]:

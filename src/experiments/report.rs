@@ -115,5 +115,9 @@ pub fn reproduce(
         md.push_str(section);
         md.push('\n');
     }
+    if let Some(e6) = crate::stability::e6maps::report_section(out) {
+        md.push_str(&e6);
+        md.push('\n');
+    }
     write_atomic(out, "report.md", md.as_bytes())
 }

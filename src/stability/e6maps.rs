@@ -373,7 +373,7 @@ pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
         md,
         "## E6: simulated maps against the linear stability chart\n\n\
          Per cell of the Kp x Kd gain maps: the simulation's status (settled: the drift \
-         |beta(t) - beta(t - 10 s)| decays from the window 10-15 s to 15-20 s; otherwise growing, \
+         |beta(t) - beta(t - L)|, L the forcing period 1 s or 10 s, decays from the window 10-15 s to 15-20 s; otherwise growing, \
          or toppled) against the linear verdict at the upright (rightmost characteristic root; \
          muscles: stable only if the concentric, the eccentric and the mixed branch combination \
          of the force-velocity kink all are). Agree = stable and settled, or unstable and \

@@ -19,9 +19,10 @@
 //!   `drift_1s_early`, `drift_1s_late`, `drift_10s_early`, `drift_10s_late`.
 //! - **settled** if for the deciding lag `late <= `[`FLOOR`] (converged to the rounding of the
 //!   solvers) or `late <= (1 - `[`DECAY_MARGIN`]`) early` (the envelope of the free motion
-//!   decays by at least 0.1 % over the 5 s between the windows: a decay rate below about
-//!   -2e-4 1/s); **growing** otherwise, i.e. the late-window peak of |d_L| is not clearly below
-//!   the early one: growing and bounded oscillations alike, and loops that decay more slowly
+//!   decays by at least 1 % over the 5 s between the windows: a decay rate below about
+//!   -2e-3 1/s; the large stimulation-clipped limit cycles of the muscle maps vary by 0.1-1 %
+//!   between the windows); **growing** otherwise, i.e. the late-window peak of |d_L| is not
+//!   clearly below the early one: growing and bounded oscillations alike, and loops that decay more slowly
 //!   than the margin (which the 20 s horizon cannot tell from marginal ones). With the 10 s lag
 //!   and 20 s runs the early window compares beta on [10, 15) s with [0, 5) s, so a slow
 //!   transient still large at 5-10 s can make a stable loop read as growing (finite horizon).
@@ -35,7 +36,7 @@
 /// The lags L of the drift (s): the periods of the perturbations of (P2).
 pub const LAGS: [f64; 2] = [1.0, 10.0];
 /// Relative decay of the drift peak from the early to the late window needed for `settled`.
-pub const DECAY_MARGIN: f64 = 1e-3;
+pub const DECAY_MARGIN: f64 = 1e-2;
 /// Late-window drift peak (in the metric's unit, rad for beta) at or below which a run counts as
 /// settled whatever the early window (both at the level of the solvers' rounding).
 pub const FLOOR: f64 = 1e-9;
