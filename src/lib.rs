@@ -5,6 +5,7 @@
 
 pub mod bench;
 pub mod experiments;
+pub mod figure;
 pub mod master;
 pub mod output;
 pub mod par;

@@ -55,6 +55,13 @@ enum Cmd {
         #[arg(long, default_value = "results")]
         out: PathBuf,
     },
+    /// The muscle FMU's characteristic curves, produced through the FMU (force-length of CE and
+    /// PEE, CE force-velocity at three activations, SEE force-extension, Hatze q(gamma, l_CE)):
+    /// muscle_characteristics.png / .svg / .csv (also part of `reproduce`).
+    MuscleCurves {
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
     /// Run the calibration of the stance task and write experiments/e5_torque.json and e5_muscles.json.
     Calibrate,
     /// Linear stability of the stance loops at the paper's gains: the rightmost characteristic
@@ -238,6 +245,11 @@ fn main() -> Result<()> {
                 "{}",
                 hill_cosim::stability::report::paper_gains(&cal, delay, &opt)?
             );
+        }
+        Cmd::MuscleCurves { out } => {
+            require_fmu_dir(fmu_dir)?;
+            hill_cosim::experiments::muscle_curves::run(fmu_dir, &out)?;
+            println!("{}", out.join("muscle_characteristics.png").display());
         }
         Cmd::E6Theory {
             results,

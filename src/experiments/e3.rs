@@ -9,7 +9,6 @@
 //! the same numbers).
 
 use crate::output::{write_atomic, Csv};
-use crate::plot::{self, Panel, Series, COLORS};
 use anyhow::{anyhow, Result};
 use hill_physics::ce::hill_velocity;
 use hill_physics::ode::Tolerance;
@@ -509,44 +508,7 @@ pub fn write(out: &Path, hw: &RigParams, e: &E3) -> Result<String> {
     write_atomic(out, "e3_fit.csv", &fit_csv.into_bytes())?;
 
     // Figure: force over shortening velocity, as Fig. 3a.
-    let curve = |a: f64, b: f64, f0: f64| -> Vec<(f64, f64)> {
-        (0..=200)
-            .map(|k| f0 * k as f64 / 200.0)
-            .map(|fc| (-hill_velocity(fc, f0, a, b), fc))
-            .collect()
-    };
-    let panel = Panel {
-        title: "E3 (Fig. 3a): quick releases on the motor-disc rig".into(),
-        x_label: "shortening velocity -v_CE (m/s)".into(),
-        y_label: "F_CE (N)".into(),
-        series: vec![
-            Series {
-                label: "rig, 19 forces x 10 trials".into(),
-                xy: e.points.iter().map(|p| (-p.v_ce, p.f_ce)).collect(),
-                color: COLORS[0],
-                points: true,
-            },
-            Series {
-                label: format!("fit (R^2 = {:.4})", f.r2),
-                xy: curve(f.a, f.b, f.f0),
-                color: COLORS[1],
-                points: false,
-            },
-            Series {
-                label: "theory (A.6)".into(),
-                xy: curve(ta, tb, tf0),
-                color: COLORS[2],
-                points: false,
-            },
-            Series {
-                label: "rat gastrocnemius (Table 1)".into(),
-                xy: curve(RAT_A, RAT_B, RAT_F_MAX),
-                color: COLORS[5],
-                points: false,
-            },
-        ],
-    };
-    plot::grid(out, "e3_fig3a", 1, 1, &[panel])?;
+    super::figures::fig3a(out, e)?;
 
     let sat_trials = e.points.iter().filter(|p| p.saturated_samples > 0).count();
     let worst_ideal = e

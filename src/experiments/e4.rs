@@ -131,6 +131,7 @@ pub fn run(file: &Path, fmu_dir: &Path, out: &Path) -> Result<(String, Vec<Point
         });
     }
     plot::grid(out, "fig3b_fv_six_muscles", 2, 3, &panels)?;
+    super::figures::fig3b_normalized(out)?;
     let dev = max_rel_dev(&points);
     let mut md = String::new();
     let _ = writeln!(

@@ -5,6 +5,8 @@ pub mod e2;
 pub mod e3;
 pub mod e4;
 pub mod e5;
+pub mod figures;
+pub mod muscle_curves;
 pub mod report;
 
 use crate::master::{Loaded, Prepared};

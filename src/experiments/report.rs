@@ -41,6 +41,7 @@ pub fn reproduce(
         out,
     )?;
     let (e5_md, cal, claims, rob) = super::e5::run(root, fmu_dir, out, progress)?;
+    super::muscle_curves::run(fmu_dir, out)?;
 
     let dev = super::e4::max_rel_dev(&e4_points);
     let (ta, tb, _) = e3.theory;

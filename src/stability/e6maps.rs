@@ -299,7 +299,7 @@ pub fn agreement(
             .find(|p| p.0 == plane)
             .map(|p| p.1)
             .ok_or_else(|| anyhow!("no plane {plane}"))?;
-        let num = |j: usize| get(j).parse::<f64>().with_context(|| format!("{}", get(j)));
+        let num = |j: usize| get(j).parse::<f64>().with_context(|| get(j).to_string());
         let (kp, kd) = (num(c_kp)?, num(c_kd)?);
         let c = lin
             .get(&key(ki, kp, kd))
