@@ -309,7 +309,9 @@ def cmd_maps(a):
           "boundary at the upright (`hill e6-theory`; muscles: solid = every branch of the force-velocity kink "
           "stable, dashed / dotted = both concentric / both eccentric). Stars: the paper's gains / the E5 "
           "calibration.\n"]
-    if any(load(out, n) for n in ("e6_gains_torque", "e6_gains_muscles")) and not (out / "e6_agreement.md").exists():
+    agreement = out / "e6_agreement.md"
+    sims = [out / f"{n}.csv" for n in ("e6_gains_torque", "e6_gains_muscles") if (out / f"{n}.csv").exists()]
+    if sims and (not agreement.exists() or agreement.stat().st_mtime < max(f.stat().st_mtime for f in sims)):
         subprocess.run([str(ROOT / "target/release/hill"), "e6-theory", "--results", str(out)], check=True,
                        capture_output=True)
     arm = load(out, "e6_arm_cocontraction")
