@@ -321,7 +321,7 @@ def cmd_maps(a):
         for i, (_, m) in enumerate(MODES):
             for j, (_, p) in enumerate(PERTS):
                 xs, ys, g = grid_of(arm, f"{m} | {p}", "pendulum.r_moment", "ctrl.u0")
-                ims = heat(axes[i][j], xs, ys, g, f"muscles, {m} (paper gains) / {p}", "moment arm r [m]",
+                ims = heat(axes[i][j], xs, ys, g, f"muscles, {m}{'' if m == 'none' else ' (paper gains)'} / {p}", "moment arm r [m]",
                            "co-contraction u0 [1]", [(0.08, 0.06, "E5")]) or ims
                 region[(m, p)] = g
         fig.suptitle(f"E6: moment arm x co-contraction, muscle pair, delay {sv['ctrl.delay']:g} s, "

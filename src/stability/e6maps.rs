@@ -21,7 +21,11 @@
 //!   3. `kink` (muscles, linear unstable, simulated settled, some branch combination stable):
 //!      the nonlinear loop switches between the branches; the worst-branch verdict is
 //!      conservative.
-//!   4. `nonlinearity` otherwise: the 1 deg perturbation drives the loop beyond its linear range
+//!   4. `entrained` (linear unstable, simulated settled under the 1 Hz or 0.1 Hz sine, peak
+//!      |beta| above [`ENTRAINED_PEAK`]): the upright is unstable, and the large nonlinear
+//!      (stimulation-clipped) oscillation locks to the forcing period, a periodic response the
+//!      drift test counts as settled (the perturbation's forcing).
+//!   5. `nonlinearity` otherwise: the 1 deg perturbation drives the loop beyond its linear range
 //!      (stimulation clipped at 0 once |control| exceeds u0 / stim_gain, sin theta, the topple
 //!      angle), a linearly stable loop grows to a limit cycle or topples, or a linearly unstable
 //!      one settles on a forced response.
@@ -37,6 +41,10 @@ use hill_physics::pendulum::PendulumParams;
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
+
+/// Peak |beta| (rad, 5 deg) above which a settled run of a linearly unstable loop under a sine
+/// perturbation counts as `entrained` (module doc).
+pub const ENTRAINED_PEAK: f64 = 5.0 * std::f64::consts::PI / 180.0;
 
 /// |Re s| T below which a difference counts as `finite horizon` (module doc).
 pub const HORIZON_FACTOR: f64 = 5.0;
@@ -248,8 +256,25 @@ impl Agreement {
     }
 }
 
-/// The reason of a disagreement (module doc); `drift_late`: the smaller late drift of the lags.
-pub fn reason(c: &Cell, status: Status, drift_late: f64, horizon: f64) -> &'static str {
+/// How a simulated cell ended, for [`reason`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Run {
+    pub status: Status,
+    /// The smaller late drift of the two lags (rad).
+    pub drift_late: f64,
+    pub peak: f64,
+    /// Under a sine perturbation (1 Hz or 0.1 Hz).
+    pub sine: bool,
+}
+
+/// The reason of a disagreement (module doc).
+pub fn reason(c: &Cell, run: &Run, horizon: f64) -> &'static str {
+    let Run {
+        status,
+        drift_late,
+        peak,
+        sine,
+    } = *run;
     if c.abscissa.abs() * horizon < HORIZON_FACTOR {
         "finite horizon"
     } else if status == Status::Settled && !c.stable() && drift_late <= sweep::status::FLOOR {
@@ -259,6 +284,8 @@ pub fn reason(c: &Cell, status: Status, drift_late: f64, horizon: f64) -> &'stat
             .is_some_and(|b| b.iter().any(|&x| Verdict::of(x) == Verdict::Stable))
     {
         "kink"
+    } else if status == Status::Settled && !c.stable() && sine && peak > ENTRAINED_PEAK {
+        "entrained"
     } else {
         "nonlinearity"
     }
@@ -280,12 +307,13 @@ pub fn agreement(
             .position(|h| h == n)
             .ok_or_else(|| anyhow!("{}: no column {n}", sim_csv.display()))
     };
-    let (c_case, c_kp, c_kd, c_st, c_dl) = (
+    let (c_case, c_kp, c_kd, c_st, c_dl, c_pk) = (
         col("case")?,
         col("ctrl.Kp")?,
         col("ctrl.Kd")?,
         col("status")?,
         col("drift_1s_late")?,
+        col("peak_abs_pendulum.beta")?,
     );
     let mut out: BTreeMap<(String, String), Agreement> = BTreeMap::new();
     for cells_row in rows.values() {
@@ -334,16 +362,27 @@ pub fn agreement(
         }
         if disagree {
             // Either lag's late drift at the floor: the run never left its forced trajectory.
-            let dl = num(c_dl)
-                .unwrap_or(f64::NAN)
-                .min(num(c_dl + 2).unwrap_or(f64::NAN));
-            *a.reasons.entry(reason(c, status, dl, horizon)).or_default() += 1;
+            let run = Run {
+                status,
+                drift_late: num(c_dl)
+                    .unwrap_or(f64::NAN)
+                    .min(num(c_dl + 2).unwrap_or(f64::NAN)),
+                peak: num(c_pk).unwrap_or(f64::NAN),
+                sine: pert.contains("Hz"),
+            };
+            *a.reasons.entry(reason(c, &run, horizon)).or_default() += 1;
         }
     }
     Ok(out)
 }
 
-const REASONS: [&str; 4] = ["finite horizon", "not excited", "kink", "nonlinearity"];
+const REASONS: [&str; 5] = [
+    "finite horizon",
+    "not excited",
+    "kink",
+    "entrained",
+    "nonlinearity",
+];
 
 /// Compute the linear maps of both E6 gain maps (from `root/experiments`), compare them with the
 /// simulated maps in `dir` (`e6_gains_<actuator>.csv`, where present), and write
@@ -366,6 +405,7 @@ pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
         "finite_horizon",
         "not_excited",
         "kink",
+        "entrained",
         "nonlinearity",
     ]);
     let mut md = String::new();
@@ -379,7 +419,9 @@ pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
          of the force-velocity kink all are). Agree = stable and settled, or unstable and \
          growing / toppled. Reasons of the differences (src/stability/e6maps.rs): finite horizon \
          (|Re s| < 5 / 20 s), not excited (the run never leaves its forced trajectory), kink (some \
-         branch stable, the loop settles), nonlinearity (clipping, amplitude, topple angle).\n"
+         branch stable, the loop settles), entrained (upright unstable, a large clipped oscillation \
+         locked to the sine perturbation's period reads as settled), nonlinearity (clipping, \
+         amplitude, topple angle).\n"
     )?;
     writeln!(md, "| map | plane | perturbation | agree / cells | stable: settled / growing / toppled | unstable: settled / growing / toppled | reasons of the differences |")?;
     writeln!(md, "|---|---|---|---|---|---|---|")?;
@@ -436,6 +478,7 @@ pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
                 r("finite horizon"),
                 r("not excited"),
                 r("kink"),
+                r("entrained"),
                 r("nonlinearity"),
             ]);
         }

@@ -1,7 +1,7 @@
 //! The data the E6 maps draw their linear boundary from ([`super::e6maps`]), on the maps' own
 //! experiment files, pinned to the closed forms of the torque loop.
 
-use super::e6maps::{agreement, reason, Cell, Setup};
+use super::e6maps::{agreement, reason, Cell, Run, Setup};
 use super::{Options, Verdict};
 use crate::sweep::Status;
 use std::path::Path;
@@ -74,27 +74,24 @@ fn disagreements_get_a_reason_and_counts_add_up() {
         abscissa: a,
         branches: b,
     };
-    assert_eq!(
-        reason(&cell(0.01, None), Status::Settled, 1e-3, 20.0),
-        "finite horizon"
-    );
-    assert_eq!(
-        reason(&cell(2.0, None), Status::Settled, 0.0, 20.0),
-        "not excited"
-    );
-    assert_eq!(
-        reason(
-            &cell(0.5, Some([-0.2, 0.5, 0.1])),
-            Status::Settled,
-            1e-4,
-            20.0
-        ),
-        "kink"
-    );
-    assert_eq!(
-        reason(&cell(-1.0, None), Status::Toppled, f64::NAN, 20.0),
-        "nonlinearity"
-    );
+    let run = |status, drift_late, peak, sine| Run {
+        status,
+        drift_late,
+        peak,
+        sine,
+    };
+    let settled = run(Status::Settled, 1e-3, 0.3, true);
+    assert_eq!(reason(&cell(0.01, None), &settled, 20.0), "finite horizon");
+    let still = run(Status::Settled, 0.0, 0.02, true);
+    assert_eq!(reason(&cell(2.0, None), &still, 20.0), "not excited");
+    let kink = cell(0.5, Some([-0.2, 0.5, 0.1]));
+    assert_eq!(reason(&kink, &settled, 20.0), "kink");
+    let all = cell(0.5, Some([0.4, 0.5, 0.45]));
+    assert_eq!(reason(&all, &settled, 20.0), "entrained");
+    let ramp = run(Status::Settled, 1e-3, 0.3, false);
+    assert_eq!(reason(&cell(0.5, None), &ramp, 20.0), "nonlinearity");
+    let toppled = run(Status::Toppled, f64::NAN, 0.5, true);
+    assert_eq!(reason(&cell(-1.0, None), &toppled, 20.0), "nonlinearity");
     // A tiny simulated map: 2 x 2 cells of the torque PD plane, statuses given.
     let mut s = setup("e6_gains_torque");
     s.kp = vec![0.0, 500.0];
