@@ -55,6 +55,13 @@ enum Cmd {
         #[arg(long, default_value = "results")]
         out: PathBuf,
     },
+    /// The muscle FMU's characteristic curves, produced through the FMU (force-length of CE and
+    /// PEE, CE force-velocity at three activations, SEE force-extension, Hatze q(gamma, l_CE)):
+    /// muscle_characteristics.png / .svg / .csv (also part of `reproduce`).
+    MuscleCurves {
+        #[arg(long, default_value = "results")]
+        out: PathBuf,
+    },
     /// Run the calibration of the stance task and write experiments/e5_torque.json and e5_muscles.json.
     Calibrate,
     /// Linear stability of the stance loops at the paper's gains: the rightmost characteristic
@@ -63,6 +70,18 @@ enum Cmd {
         /// Feedback delay (s).
         #[arg(long, default_value_t = 0.1)]
         delay: f64,
+        /// Chebyshev collocation intervals N.
+        #[arg(long, default_value_t = 16)]
+        collocation: usize,
+    },
+    /// E6 with theory: the linear verdict of every cell of the two E6 gain maps
+    /// (`e6_linear_<actuator>.csv`) and, per map, plane and perturbation, the cells where the
+    /// simulated maps (`<results>/e6_gains_<actuator>.csv`) and the linear chart agree
+    /// (`e6_agreement.csv`, `e6_agreement.md`).
+    E6Theory {
+        /// Folder of the E6 results (read and written).
+        #[arg(long, default_value = "results/e6")]
+        results: PathBuf,
         /// Chebyshev collocation intervals N.
         #[arg(long, default_value_t = 16)]
         collocation: usize,
@@ -225,6 +244,25 @@ fn main() -> Result<()> {
             print!(
                 "{}",
                 hill_cosim::stability::report::paper_gains(&cal, delay, &opt)?
+            );
+        }
+        Cmd::MuscleCurves { out } => {
+            require_fmu_dir(fmu_dir)?;
+            hill_cosim::experiments::muscle_curves::run(fmu_dir, &out)?;
+            println!("{}", out.join("muscle_characteristics.png").display());
+        }
+        Cmd::E6Theory {
+            results,
+            collocation,
+        } => {
+            let opt = hill_cosim::stability::Options {
+                collocation,
+                ..Default::default()
+            };
+            std::fs::create_dir_all(&results)?;
+            print!(
+                "{}",
+                hill_cosim::stability::e6maps::run(Path::new("."), &results, &opt)?
             );
         }
         Cmd::Run { file, out } => {

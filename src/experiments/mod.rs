@@ -10,6 +10,8 @@ pub mod e5_delay;
 pub mod e5_fig4;
 pub mod e5_status;
 pub mod e5_verdict;
+pub mod figures;
+pub mod muscle_curves;
 pub mod report;
 
 use crate::master::{Loaded, Prepared};

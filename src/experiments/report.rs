@@ -55,6 +55,7 @@ pub fn reproduce(
     write_atomic(out, "e5_calibration_grid.csv", &grid_csv.into_bytes())?;
     progress("E5 delay sweep");
     let delay_md = super::e5_delay::run(root, fmu_dir, out, &cal)?;
+    super::muscle_curves::run(fmu_dir, out)?;
 
     let dev = super::e4::max_rel_dev(&e4_points);
     let (ta, tb, _) = e3.theory;
@@ -174,6 +175,10 @@ pub fn reproduce(
     );
     for section in [&e1, &e2, &e3_md, &e4_md, &e5_md] {
         md.push_str(section);
+        md.push('\n');
+    }
+    if let Some(e6) = crate::stability::e6maps::report_section(out) {
+        md.push_str(&e6);
         md.push('\n');
     }
     write_atomic(out, "report.md", md.as_bytes())
