@@ -1,7 +1,8 @@
 //! Figures for reading (Fig. 3a, the normalized Fig. 3b, the muscle FMU's characteristic curves):
 //! PNG and SVG at a given size (at least 1200 px wide), each panel with its legend in a column
-//! beside the plot area (never over the traces), solid / dashed / dotted lines and markers. The
-//! older figures keep [`crate::plot::grid`] (their files stay byte-identical).
+//! beside the plot area (never over the traces), solid / dashed / dotted lines and markers; also
+//! Fig. 4 and the delay sweep. The older figures keep [`crate::plot::grid`] (their files stay
+//! byte-identical).
 
 use crate::plot::register_font;
 use anyhow::{anyhow, Result};
@@ -83,7 +84,12 @@ fn range(p: &Plot) -> ((f64, f64), (f64, f64)) {
         if !r.0.is_finite() {
             return (0.0, 1.0);
         }
-        let d = (r.1 - r.0).abs().max(1e-12);
+        let (d, mid) = ((r.1 - r.0).abs(), 0.5 * (r.0 + r.1));
+        if d <= 1e-6 * (1.0 + mid.abs()) {
+            // A constant: a range of +-10 % around it (+-0.1 around 0).
+            let w = (0.1 * mid.abs()).max(0.1);
+            return (mid - w, mid + w);
+        }
         (r.0 - 0.04 * d, r.1 + 0.04 * d)
     };
     (p.x_range.unwrap_or(pad(x)), p.y_range.unwrap_or(pad(y)))
@@ -250,4 +256,29 @@ pub fn write(dir: &Path, stem: &str, l: &Layout, plots: &[Plot]) -> Result<()> {
     )?;
     std::fs::rename(&svg_tmp, dir.join(format!("{stem}.svg")))?;
     Ok(())
+}
+
+/// `xy` cut where |y| first exceeds `limit` (that point moved onto the limit): a trace that
+/// leaves the panel ends at its edge instead of stretching the axis.
+pub fn clip(xy: Vec<(f64, f64)>, limit: f64) -> Vec<(f64, f64)> {
+    let mut out = Vec::with_capacity(xy.len());
+    for (x, y) in xy {
+        if y.abs() > limit {
+            out.push((x, limit.copysign(y)));
+            break;
+        }
+        out.push((x, y));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clip_ends_a_trace_at_the_limit() {
+        let c = clip(vec![(0.0, 1.0), (1.0, 5.0), (2.0, -30.0), (3.0, 0.0)], 10.0);
+        assert_eq!(c, vec![(0.0, 1.0), (1.0, 5.0), (2.0, -10.0)]);
+    }
 }

@@ -6,7 +6,6 @@
 pub mod bench;
 pub mod experiments;
 pub mod figure;
-pub mod figures;
 pub mod master;
 pub mod output;
 pub mod par;

@@ -12,7 +12,7 @@
 use super::e5::experiment_path;
 use super::e5_status::{classify, lag, Status, LONG_STOP};
 use super::e5_verdict::pendulum_of;
-use crate::figures::{self, Layout, Line, Panel};
+use crate::figure::{self, Layout, Plot, Style, Trace};
 use crate::master::{Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
 use crate::plot::COLORS;
@@ -365,58 +365,58 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
                 .collect()
         };
         let label = format!("{a:?} {name}");
-        frac.push(Line {
+        frac.push(Trace {
             label: label.clone(),
             xy: of(&|r| 100.0 * r.stable as f64 / r.points.max(1) as f64),
             color: COLORS[li],
-            thin: false,
+            style: Style::Solid(2),
         });
-        paper.push(Line {
+        paper.push(Trace {
             label,
             xy: of(&|r| r.paper.clamp(-2.0, 2.0)),
             color: COLORS[li],
-            thin: false,
+            style: Style::Solid(2),
         });
     }
-    let marker = |y0: f64, y1: f64| Line {
+    let marker = |y0: f64, y1: f64| Trace {
         label: "delay 0.1 s (paper)".into(),
         xy: vec![(0.1, y0), (0.1, y1)],
         color: COLORS[5],
-        thin: true,
+        style: Style::Solid(1),
     };
     frac.push(marker(0.0, 100.0));
     paper.push(marker(-2.0, 2.0));
-    paper.push(Line {
+    paper.push(Trace {
         label: "Re s = 0".into(),
         xy: vec![(0.0, 0.0), (0.3, 0.0)],
         color: COLORS[5],
-        thin: true,
+        style: Style::Solid(1),
     });
     let panels = [
-        Panel {
+        Plot {
             title: "stable share of the E6 gain range (coarse grid)".into(),
             x_label: "feedback delay [s]".into(),
             y_label: "stable gains [%]".into(),
-            lines: frac,
-            x: Some((0.0, 0.3)),
-            y: Some((-2.0, 102.0)),
+            traces: frac,
+            x_range: Some((0.0, 0.3)),
+            y_range: Some((-2.0, 102.0)),
         },
-        Panel {
+        Plot {
             title: "paper's gains: rightmost root (clipped to +-2)".into(),
             x_label: "feedback delay [s]".into(),
             y_label: "Re s [1/s]".into(),
-            lines: paper,
-            x: Some((0.0, 0.3)),
-            y: Some((-2.1, 2.1)),
+            traces: paper,
+            x_range: Some((0.0, 0.3)),
+            y_range: Some((-2.1, 2.1)),
         },
     ];
     let layout = Layout {
         rows: 1,
         cols: 2,
-        panel: (640, 440),
-        legend: 190,
+        panel: (640 + 190, 440),
+        legend_width: 190,
         title: "Delay sweep: linear stability of the stance loops at the upright (E5 calibration)"
             .into(),
     };
-    figures::write(out, "fig5_delay_sweep", &layout, &panels)
+    figure::write(out, "fig5_delay_sweep", &layout, &panels)
 }

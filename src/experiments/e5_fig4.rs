@@ -5,7 +5,7 @@
 
 use super::e5::{CaseResult, MODES, PERTURBATIONS, TILT_DEG};
 use super::e5_status::LONG_STOP;
-use crate::figures::{self, clip, Layout, Line, Panel};
+use crate::figure::{self, clip, Layout, Plot, Style};
 use crate::plot::COLORS;
 use crate::stance::{Actuator, Calibration, Trace};
 use anyhow::Result;
@@ -58,7 +58,7 @@ pub fn write(out: &Path, results: &[CaseResult], tilts: &[Trace], cal: &Calibrat
     let deg = 1.0_f64.to_degrees();
     let mut panels = Vec::new();
     for (_, mname, _) in MODES {
-        let mut rows: [Vec<Panel>; 3] = Default::default();
+        let mut rows: [Vec<Plot>; 3] = Default::default();
         for (pi, (_, pname)) in PERTURBATIONS.iter().enumerate() {
             let get = |a: Actuator| {
                 results
@@ -81,79 +81,79 @@ pub fn write(out: &Path, results: &[CaseResult], tilts: &[Trace], cal: &Calibrat
                 } else {
                     ""
                 };
-                beta.push(Line {
+                beta.push(figure::Trace {
                     label: format!("{a:?}{upright}{}", toppled(l.toppled_at)),
                     xy: clip(xy(&l.t, &l.beta, l.t.len(), deg), BETA_LIMIT),
                     color: COLORS[i],
-                    thin: false,
+                    style: Style::Solid(2),
                 });
                 if !alpha_done {
-                    beta.push(Line {
+                    beta.push(figure::Trace {
                         label: "foot angle alpha".into(),
                         xy: xy(&l.t, &l.alpha, l.t.len(), deg),
                         color: GREY,
-                        thin: true,
+                        style: Style::Solid(1),
                     });
                     alpha_done = true;
                 }
-                torque.push(Line {
+                torque.push(figure::Trace {
                     label: match a {
                         Actuator::Torque => "torque generator tau".into(),
                         Actuator::Muscles => "muscles r (F_flex - F_ext)".into(),
                     },
                     xy: xy(&l.t, &l.torque, end, 1.0),
                     color: COLORS[i],
-                    thin: false,
+                    style: Style::Solid(2),
                 });
                 if a == Actuator::Muscles {
-                    stim.push(Line {
+                    stim.push(figure::Trace {
                         label: "u flexor".into(),
                         xy: xy(&l.t, &l.u_flexor, end, 1.0),
                         color: COLORS[2],
-                        thin: false,
+                        style: Style::Solid(2),
                     });
-                    stim.push(Line {
+                    stim.push(figure::Trace {
                         label: "u extensor".into(),
                         xy: xy(&l.t, &l.u_extensor, end, 1.0),
                         color: COLORS[3],
-                        thin: false,
+                        style: Style::Solid(2),
                     });
                 }
             }
             if mname == "none" {
                 if let Some(tr) = tilts.get(pi) {
-                    beta.push(Line {
+                    beta.push(figure::Trace {
                         label: format!("Torque, {TILT_DEG} deg tilt{}", toppled(tr.toppled_at)),
                         xy: clip(xy(&tr.t, &tr.beta, tr.t.len(), deg), BETA_LIMIT),
                         color: COLORS[4],
-                        thin: false,
+                        style: Style::Solid(2),
                     });
                 }
             }
             let title = |what: &str| format!("{mname} / {pname}: {what}");
-            rows[0].push(Panel {
+            rows[0].push(Plot {
                 title: title(&gains(mname, cal)),
                 x_label: "t [s]".into(),
                 y_label: "beta, alpha [deg]".into(),
-                lines: beta,
-                x: Some((0.0, LONG_STOP)),
-                y: None,
+                traces: beta,
+                x_range: Some((0.0, LONG_STOP)),
+                y_range: None,
             });
-            rows[1].push(Panel {
+            rows[1].push(Plot {
                 title: title("joint torque"),
                 x_label: "t [s]".into(),
                 y_label: "torque [N m]".into(),
-                lines: torque,
-                x: Some((0.0, LONG_STOP)),
-                y: None,
+                traces: torque,
+                x_range: Some((0.0, LONG_STOP)),
+                y_range: None,
             });
-            rows[2].push(Panel {
+            rows[2].push(Plot {
                 title: title("stimulation (muscle pair)"),
                 x_label: "t [s]".into(),
                 y_label: "u [1]".into(),
-                lines: stim,
-                x: Some((0.0, LONG_STOP)),
-                y: None,
+                traces: stim,
+                x_range: Some((0.0, LONG_STOP)),
+                y_range: None,
             });
         }
         for r in rows {
@@ -163,13 +163,13 @@ pub fn write(out: &Path, results: &[CaseResult], tilts: &[Trace], cal: &Calibrat
     let layout = Layout {
         rows: 9,
         cols: 3,
-        panel: (560, 250),
-        legend: 270,
+        panel: (560 + 270, 250),
+        legend_width: 270,
         title: format!(
             "Fig. 4: stance with torque generator and muscle pair, delay 0.1 s, {LONG_STOP} s \
              (r = {} m, u0 = {}, stim_gain = {:.4}); beta beyond {BETA_LIMIT} deg leaves the panel",
             cal.r_moment, cal.u0, cal.stim_gain
         ),
     };
-    figures::write(out, "fig4_beta_grid", &layout, &panels)
+    figure::write(out, "fig4_beta_grid", &layout, &panels)
 }
