@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
-"""A fixed-step co-simulation master on fmpy's FMU2Slave that reads the experiment files of
-`experiments/*.json` and follows exactly the semantics of the Rust master (`src/master/sim.rs`,
+"""A fixed-step co-simulation master on fmpy's FMU2Slave / FMU3Slave that reads the experiment files
+of `experiments/*.json` and follows exactly the semantics of the Rust master (`src/master/sim/`,
 `Prepared::run`), so that both give the same traces for the same file:
+
+- FMI version per instance: an entry of "fmus" is a model identifier / .fmu path (the default
+  version: FMI 2.0, or --fmi / HILL_FMI_VERSION) or {"fmu": ..., "fmi_version": "2.0" | "3.0"};
+  a model identifier of an FMI 3.0 instance is looked up in <fmu dir>/fmi3/. FMI 3.0 calls the
+  same functions in the same order (fmi3EnterInitializationMode with start and stop time instead
+  of fmi2SetupExperiment + fmi2EnterInitializationMode; Float64 / Int32 / Boolean);
 
 - instances: the explicit "order" (then the remaining keys sorted), or the keys of "fmus" sorted;
   stepping order by Kahn's algorithm on the connection graph, the earliest-declared remaining
@@ -18,7 +24,8 @@
   shortened to end at stop;
 - fmi2Discard from a step: with fmi2Terminated the run stops after recording the row the step
   reached and is marked ended early at its end; otherwise it is marked ended early at the step's
-  start (no row).
+  start (no row). FMI 3.0: terminateSimulation after an fmi3OK step is the first case, fmi3Discard
+  the second.
 
 Use:  .venv/bin/python scripts/cosim.py run experiments/ce_clamp_release.json --out results/fmpy
 (one CSV per run, named and formatted like `hill run`).
@@ -29,6 +36,7 @@ import argparse
 import ctypes
 import json
 import math
+import os
 import pathlib
 import shutil
 import sys
@@ -40,6 +48,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2StepFinishedTYPE,
                        fmi2Boolean, fmi2Integer, fmi2Real, fmi2Terminated, fmi2ValueReference,
                        calloc, free)
+from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64, fmi3Int32, fmi3ValueReference
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DEFAULT_FMU_DIR = ROOT / "target" / "fmu"
@@ -51,6 +60,36 @@ KNOWN_KEYS = {"name", "description", "fmus", "order", "start_values", "connectio
 
 class CosimError(Exception):
     """A run or an experiment file failed (the message says where and why)."""
+
+
+FMI_VERSIONS = {"2.0": "2.0", "2": "2.0", "3.0": "3.0", "3": "3.0"}
+
+
+def parse_fmi_version(v, what: str) -> str:
+    """"2.0" or "3.0" (also "2", "3"), else a CosimError naming `what` and the value."""
+    if isinstance(v, str) and v.strip() in FMI_VERSIONS:
+        return FMI_VERSIONS[v.strip()]
+    raise CosimError(f"{what}: fmi_version {json.dumps(v)} is not an FMI version this master imports; "
+                     "give \"2.0\" or \"3.0\"")
+
+
+def default_fmi_version() -> str:
+    """The version of the instances whose entry names none: HILL_FMI_VERSION, else 2.0."""
+    v = os.environ.get("HILL_FMI_VERSION", "")
+    return parse_fmi_version(v, "HILL_FMI_VERSION") if v else "2.0"
+
+
+def fmu_entry(spec, inst: str, path) -> tuple[str, str | None]:
+    """An entry of "fmus": (model identifier or .fmu path, fmi_version or None)."""
+    if isinstance(spec, str):
+        return spec, None
+    if isinstance(spec, dict) and isinstance(spec.get("fmu"), str) and set(spec) <= {"fmu", "fmi_version"}:
+        v = spec.get("fmi_version")
+        if v is None:
+            return spec["fmu"], None
+        return spec["fmu"], parse_fmi_version(v, f"{path}: instance \"{inst}\" (FMU {spec['fmu']})")
+    raise CosimError(f"{path}: instance \"{inst}\": an FMU entry is a model identifier or .fmu path, "
+                     "or {\"fmu\": ..., \"fmi_version\": \"2.0\" or \"3.0\"}")
 
 
 def fmt(x: float) -> str:
@@ -103,6 +142,11 @@ def normalize(exp: dict, path=pathlib.Path("<experiment>")) -> dict:
         raise CosimError(f"{path}: stop = {e['stop']} must be finite and > start = {e['start']}")
     if not e["fmus"]:
         raise CosimError(f"{path}: no FMUs")
+    e["fmi_versions"] = {}
+    for inst, spec in e["fmus"].items():
+        e["fmus"][inst], v = fmu_entry(spec, inst, path)
+        if v is not None:
+            e["fmi_versions"][inst] = v
     return e
 
 
@@ -149,22 +193,41 @@ class RunResult:
 class _Typed:
     """Value references and buffer slots of one type, with preallocated ctypes arrays."""
 
-    def __init__(self, ctype):
-        self.ctype, self.vrs, self.slots = ctype, [], []
+    def __init__(self, ctype, vr_type):
+        self.ctype, self.vr_type, self.vrs, self.slots = ctype, vr_type, [], []
         self.vr_arr = self.val_arr = None
 
     def finish(self):
         n = len(self.vrs)
-        self.vr_arr = (fmi2ValueReference * n)(*self.vrs)
+        self.vr_arr = (self.vr_type * n)(*self.vrs)
         self.val_arr = (self.ctype * n)()
+
+
+class _Api3:
+    """The FMI 3.0 calls under the FMI 2.0 names `_Batch` uses (the same argument lists but for
+    the count of values FMI 3.0 adds)."""
+
+    def __init__(self, s: FMU3Slave):
+        self.component = s.component
+        self.fmi2GetReal = lambda c, vr, n, v: s.fmi3GetFloat64(c, vr, n, v, n)
+        self.fmi2GetInteger = lambda c, vr, n, v: s.fmi3GetInt32(c, vr, n, v, n)
+        self.fmi2GetBoolean = lambda c, vr, n, v: s.fmi3GetBoolean(c, vr, n, v, n)
+        self.fmi2SetReal = lambda c, vr, n, v: s.fmi3SetFloat64(c, vr, n, v, n)
+        self.fmi2SetInteger = lambda c, vr, n, v: s.fmi3SetInt32(c, vr, n, v, n)
+        self.fmi2SetBoolean = lambda c, vr, n, v: s.fmi3SetBoolean(c, vr, n, v, n)
 
 
 class _Batch:
     """The values one instance moves to or from a buffer: one call per type (Real, Integer,
-    Boolean), like `Batch` in sim.rs."""
+    Boolean; FMI 3.0: Float64, Int32, Boolean), like `Batch` in src/master/sim/batch.rs."""
 
-    def __init__(self):
-        self.real, self.int, self.bool = _Typed(fmi2Real), _Typed(fmi2Integer), _Typed(fmi2Boolean)
+    def __init__(self, version="2.0"):
+        if version == "3.0":
+            vt = fmi3ValueReference
+            self.real, self.int, self.bool = _Typed(fmi3Float64, vt), _Typed(fmi3Int32, vt), _Typed(fmi3Boolean, vt)
+        else:
+            vt = fmi2ValueReference
+            self.real, self.int, self.bool = _Typed(fmi2Real, vt), _Typed(fmi2Integer, vt), _Typed(fmi2Boolean, vt)
 
     def push(self, ty, vr, slot):
         b = {"Real": self.real, "Integer": self.int, "Boolean": self.bool}.get(ty, self.bool)
@@ -175,7 +238,7 @@ class _Batch:
         for b in (self.real, self.int, self.bool):
             b.finish()
 
-    def get(self, s: FMU2Slave, buf):
+    def get(self, s, buf):
         for b, fn in ((self.real, s.fmi2GetReal), (self.int, s.fmi2GetInteger), (self.bool, s.fmi2GetBoolean)):
             if b.vrs:
                 fn(s.component, b.vr_arr, len(b.vrs), b.val_arr)
@@ -183,7 +246,7 @@ class _Batch:
                 for k, slot in enumerate(b.slots):
                     buf[slot] = float(vals[k])
 
-    def set(self, s: FMU2Slave, buf):
+    def set(self, s, buf):
         if self.real.vrs:
             b = self.real
             for k, slot in enumerate(b.slots):
@@ -208,22 +271,52 @@ def _as_i32(x: float) -> int:
     return int(max(-2**31, min(2**31 - 1, math.trunc(x)))) if math.isfinite(x) else (2**31 - 1 if x > 0 else -2**31)
 
 
+@dataclass
+class _Var:
+    """A variable as the master sees it: FMI 3.0 Float64 / Int32 / Boolean under the FMI 2.0 type
+    names Real / Integer / Boolean (like `VarType` of src/master/fmu.rs); other types are String
+    (refused by name)."""
+    name: str
+    valueReference: int
+    type: str
+    causality: str
+    unit: str | None
+
+
+TYPES3 = {"Float64": "Real", "Int32": "Integer", "Boolean": "Boolean"}
+
+
 class _Unit:
     """One instance: its FMU (library loaded once), variables, and an fmpy slave."""
 
-    def __init__(self, name, path, messages):
-        self.name, self.path = name, pathlib.Path(path)
+    def __init__(self, name, path, messages, version="2.0"):
+        self.name, self.path, self.version = name, pathlib.Path(path), version
         if not self.path.exists():
             raise CosimError(f"instance \"{name}\": FMU {self.path} does not exist")
         self.md = read_model_description(str(self.path))
-        self.vars = {v.name: v for v in self.md.modelVariables}
+        if self.md.fmiVersion != version:
+            raise CosimError(f"instance \"{name}\": FMU {self.path} is an FMI {self.md.fmiVersion} FMU, but the "
+                             f"instance is run with FMI {version}: give its entry \"fmi_version\": "
+                             f"\"{self.md.fmiVersion}\" (or another file)")
+        if version == "3.0":
+            self.vars = {v.name: _Var(v.name, v.valueReference, TYPES3.get(v.type, "String"), v.causality,
+                                      v.unit) for v in self.md.modelVariables}
+        else:
+            self.vars = {v.name: v for v in self.md.modelVariables}
         self.unzipdir = extract(str(self.path))
-        self.slave = FMU2Slave(guid=self.md.guid, unzipDirectory=self.unzipdir,
-                               modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        slave_type = FMU3Slave if version == "3.0" else FMU2Slave
+        self.slave = slave_type(guid=self.md.guid, unzipDirectory=self.unzipdir,
+                                modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        self.api = self.slave
         self.messages = messages
 
         def log(env, instance_name, status, category, message):
             self.messages.append(f"[{instance_name.decode(errors='replace')}] {message.decode(errors='replace')}")
+
+        def log3(env, status, category, message):
+            self.messages.append(f"[{name}] {message.decode(errors='replace')}")
+
+        self._log3 = log3
 
         self._cb = fmi2CallbackFunctions()
         self._cb.logger = fmi2CallbackLoggerTYPE(log)
@@ -234,15 +327,33 @@ class _Unit:
         self.live = False
 
     def instantiate(self):
-        self.slave.instantiate(visible=False, callbacks=self._cb, loggingOn=False)
+        try:
+            if self.version == "3.0":
+                self.slave.instantiate(visible=False, loggingOn=False, logMessage=self._log3)
+                self.api = _Api3(self.slave)
+            else:
+                self.slave.instantiate(visible=False, callbacks=self._cb, loggingOn=False)
+        except Exception:
+            self.slave.component = None
         if not self.slave.component:
             raise CosimError(f"instantiating {self.name} ({self.path}) failed")
         self.live = True
 
     def free(self):
         if self.live:
-            self.slave.fmi2FreeInstance(self.slave.component)
+            if self.version == "3.0":
+                self.slave.fmi3FreeInstance(self.slave.component)
+            else:
+                self.slave.fmi2FreeInstance(self.slave.component)
             self.live = False
+
+    def set_values(self, ty, vr, v):
+        """One value set by the FMU's setter of `ty` (Real / Integer / Boolean)."""
+        s = self.slave
+        if self.version == "3.0":
+            {"Real": s.setFloat64, "Integer": s.setInt32}.get(ty, s.setBoolean)(vr, [v])
+        else:
+            {"Real": s.setReal, "Integer": s.setInteger}.get(ty, s.setBoolean)(vr, [v])
 
     def close(self):
         self.free()
@@ -257,10 +368,12 @@ class Prepared:
     """An experiment resolved against its FMUs, ready to run any number of times (the Python
     counterpart of `hill_cosim::master::Prepared`)."""
 
-    def __init__(self, experiment, fmu_dir=None):
+    def __init__(self, experiment, fmu_dir=None, fmi_version=None):
         exp = load_experiment(experiment) if not isinstance(experiment, dict) else (
             experiment if "_path" in experiment else normalize(experiment))
         self.exp = exp
+        self.fmi_default = (parse_fmi_version(fmi_version, "fmi_version argument") if fmi_version is not None
+                            else default_fmi_version())
         fmu_dir = pathlib.Path(fmu_dir) if fmu_dir else DEFAULT_FMU_DIR
         base = pathlib.Path(exp["_path"]).parent
         names = list(exp["order"]) if exp["order"] else sorted(exp["fmus"])
@@ -275,10 +388,12 @@ class Prepared:
         try:
             for n in names:
                 spec = exp["fmus"][n]
-                p = pathlib.Path(spec) if spec.endswith(".fmu") else fmu_dir / f"{spec}.fmu"
+                version = exp["fmi_versions"].get(n, self.fmi_default)
+                folder = fmu_dir / "fmi3" if version == "3.0" else fmu_dir
+                p = pathlib.Path(spec) if spec.endswith(".fmu") else folder / f"{spec}.fmu"
                 if spec.endswith(".fmu") and not p.is_absolute():
                     p = base / p
-                units.append(_Unit(n, p, self.messages))
+                units.append(_Unit(n, p, self.messages, version))
             self._resolve(names, units)
         except BaseException:
             for u in units:
@@ -301,8 +416,8 @@ class Prepared:
         exp = self.exp
         n = len(names)
         graph = [[] for _ in range(n)]
-        outs = [_Batch() for _ in range(n)]
-        ins = [_Batch() for _ in range(n)]
+        outs = [_Batch(u.version) for u in units]
+        ins = [_Batch(u.version) for u in units]
         for slot, c in enumerate(exp["connections"]):
             si, sv = self._var(names, units, c["from"])
             di, dv = self._var(names, units, c["to"])
@@ -332,7 +447,7 @@ class Prepared:
             if info.causality not in ("parameter", "input"):
                 raise CosimError(f"\"{r}\" has causality {info.causality} and cannot be set")
             _check_type(r, info.type, v)
-        recs = [_Batch() for _ in range(n)]
+        recs = [_Batch(u.version) for u in units]
         for j, r in enumerate(exp["record"]):
             k, info = self._var(names, units, r)
             recs[k].push(info.type, info.valueReference, j)
@@ -393,11 +508,11 @@ class Prepared:
         vr = [info.valueReference]
         try:
             if info.type == "Real":
-                u.slave.setReal(vr, [float(v)])
+                u.set_values("Real", vr, float(v))
             elif info.type == "Integer":
-                u.slave.setInteger(vr, [_as_i32(float(v))])
+                u.set_values("Integer", vr, _as_i32(float(v)))
             else:
-                u.slave.setBoolean(vr, [bool(v)])
+                u.set_values("Boolean", vr, bool(v))
         except FMICallException as e:
             log = f" [{self.messages[-1]}]" if self.messages else ""
             raise CosimError(f"{self.order[k]}.{var} = {v!r} was refused by the FMU (status {e.status}){log}") from None
@@ -425,6 +540,12 @@ class Prepared:
             for u in units:
                 u.instantiate()
             for k, u in enumerate(units):
+                if u.version == "3.0":
+                    try:
+                        u.slave.enterInitializationMode(startTime=t0, stopTime=stop)
+                    except FMICallException as e:
+                        raise self._fail(k, "fmi3EnterInitializationMode", t0, e) from None
+                    continue
                 try:
                     u.slave.setupExperiment(startTime=t0, stopTime=stop)
                 except FMICallException as e:
@@ -439,7 +560,7 @@ class Prepared:
 
             def io(k, op, what, t):
                 try:
-                    op(units[k].slave, conn)
+                    op(units[k].api, conn)
                 except FMICallException as e:
                     raise self._fail(k, what, t, e) from None
 
@@ -454,7 +575,7 @@ class Prepared:
                 try:
                     u.slave.exitInitializationMode()
                 except FMICallException as e:
-                    raise self._fail(k, "fmi2ExitInitializationMode", t0, e) from None
+                    raise self._fail(k, f"fmi{u.version[0]}ExitInitializationMode", t0, e) from None
             for k in range(K):
                 io(k, outs[k].get, "getting outputs", t0)
             rec = [0.0] * len(self.record_names)
@@ -463,7 +584,7 @@ class Prepared:
             def record(t):
                 for k in range(K):
                     try:
-                        recs[k].get(units[k].slave, rec)
+                        recs[k].get(units[k].api, rec)
                     except FMICallException as e:
                         raise CosimError(f"recording at t = {fmt(t)}: {e}") from None
                 res.times.append(t)
@@ -487,6 +608,20 @@ class Prepared:
                     if not jacobi:
                         io(k, ins[k].set, "setting inputs", t)
                     s = units[k].slave
+                    if units[k].version == "3.0":
+                        ended = self._step3(k, s, t, h_n)
+                        if ended is not None:
+                            kind, reason = ended
+                            if kind == "terminated":
+                                record(t + h_n)
+                                res.ended_early = (t + h_n, reason)
+                            else:
+                                res.ended_early = (t, reason)
+                            stop_run = True
+                            break
+                        if not jacobi:
+                            io(k, outs[k].get, "getting outputs", t + h_n)
+                        continue
                     try:
                         s.doStep(currentCommunicationPoint=t, communicationStepSize=h_n,
                                  noSetFMUStatePriorToCurrentPoint=True)
@@ -524,6 +659,23 @@ class Prepared:
                 u.free()
 
 
+    def _step3(self, k, s: FMU3Slave, t, h):
+        """fmi3DoStep: None when the step is done, else ("terminated" | "discarded", reason)
+        (terminateSimulation after fmi3OK: the step was taken; fmi3Discard: it was not)."""
+        ehn, term, early = fmi3Boolean(False), fmi3Boolean(False), fmi3Boolean(False)
+        last = fmi3Float64(t)
+        try:
+            s.fmi3DoStep(s.component, t, h, fmi3Boolean(True), ctypes.byref(ehn), ctypes.byref(term),
+                         ctypes.byref(early), ctypes.byref(last))
+        except FMICallException as e:
+            if e.status != DISCARD:
+                raise self._fail(k, "fmi3DoStep", t, e) from None
+            return "discarded", f"{self.order[k]} discarded the step from t = {fmt(t)} (fmi3Discard)"
+        if term.value:
+            return "terminated", f"{self.order[k]} terminated the simulation (fmi3DoStep: terminateSimulation = true)"
+        return None
+
+
 def _check_type(ref, ty, v):
     ok = (ty == "Boolean" and isinstance(v, bool)) or (
         ty == "Real" and isinstance(v, (int, float)) and not isinstance(v, bool)) or (
@@ -532,12 +684,12 @@ def _check_type(ref, ty, v):
         raise CosimError(f"type mismatch: \"{ref}\" is {ty}, the file gives {v!r}")
 
 
-def run_file(file, out, fmu_dir=None) -> list[pathlib.Path]:
+def run_file(file, out, fmu_dir=None, fmi_version=None) -> list[pathlib.Path]:
     """Like `hill run`: one CSV per point, `<name>[_<k>][_ENDED_EARLY].csv`."""
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
-    with Prepared(file, fmu_dir) as prep:
+    with Prepared(file, fmu_dir, fmi_version) as prep:
         pts = prep.points()
         for k, (_case, s) in enumerate(pts):
             r = prep.run(s)
@@ -559,9 +711,12 @@ def main(argv=None):
     r.add_argument("file")
     r.add_argument("--out", default=str(ROOT / "results" / "fmpy"))
     r.add_argument("--fmu-dir", default=None)
+    r.add_argument("--fmi", default=None, metavar="VERSION",
+                   help="FMI version (2 or 3) of the instances whose entry names none "
+                        "(default: HILL_FMI_VERSION, else 2)")
     a = ap.parse_args(argv)
     try:
-        for p in run_file(a.file, a.out, a.fmu_dir):
+        for p in run_file(a.file, a.out, a.fmu_dir, a.fmi):
             print(p)
     except CosimError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -22,6 +22,17 @@ struct Cli {
         default_value = BUILD_FMU_DIR
     )]
     fmu_dir: PathBuf,
+    /// FMI version of the instances whose experiment-file entry names none: 2 (the FMUs of
+    /// <fmu-dir>) or 3 (the FMI 3.0 FMUs of <fmu-dir>/fmi3). An entry
+    /// `{"fmu": ..., "fmi_version": "3.0"}` chooses per instance.
+    #[arg(
+        long = "fmi",
+        global = true,
+        value_name = "VERSION",
+        env = "HILL_FMI_VERSION",
+        value_parser = parse_fmi_version
+    )]
+    fmi: Option<hill_cosim::master::FmiVersion>,
     #[command(subcommand)]
     cmd: Cmd,
 }
@@ -137,6 +148,13 @@ enum Cmd {
     },
 }
 
+/// `2`, `2.0`, `3` or `3.0`.
+fn parse_fmi_version(s: &str) -> Result<hill_cosim::master::FmiVersion, String> {
+    hill_cosim::master::FmiVersion::parse(s).ok_or_else(|| {
+        format!("\"{s}\" is not an FMI version this master imports; give 2.0 or 3.0")
+    })
+}
+
 fn progress_bar(n: u64) -> indicatif::ProgressBar {
     let pb = indicatif::ProgressBar::new(n);
     if let Ok(style) =
@@ -170,6 +188,9 @@ fn main() -> Result<()> {
         log::set_max_level(log::LevelFilter::Warn);
     }
     let cli = Cli::parse();
+    if let Some(v) = cli.fmi {
+        hill_cosim::master::set_default_fmi_version(v);
+    }
     let fmu_dir: &Path = &cli.fmu_dir;
     match cli.cmd {
         Cmd::E1 { out } => {

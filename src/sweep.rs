@@ -8,7 +8,8 @@
 //! `peak_abs_<metric>`, `error`:
 //!
 //! - `status`: `upright` (the run reached the stop time), `toppled` (an FMU ended the run with
-//!   fmi2Discard + fmi2Terminated, e.g. the pendulum passing its topple angle; `t_end` is when),
+//!   fmi2Discard + fmi2Terminated, with FMI 3.0 terminateSimulation, e.g. the pendulum passing
+//!   its topple angle; `t_end` is when),
 //!   `failed` (the run returned an error, e.g. a bad parameter refused by an FMU, or an FMU
 //!   discarded a step without terminating; `error` says why). A failed point does not stop the
 //!   sweep.
@@ -166,7 +167,7 @@ pub fn classify(r: &RunResult, metric_col: usize, stop: f64) -> (Status, f64, f6
         .fold(0.0, f64::max);
     match &r.ended_early {
         None => (Status::Upright, stop, peak, String::new()),
-        Some((t, why)) if why.contains("fmi2Terminated = true") => {
+        Some((t, why)) if crate::master::ended_by_termination(why) => {
             (Status::Toppled, *t, peak, String::new())
         }
         Some((t, why)) => (Status::Failed, *t, peak, why.clone()),

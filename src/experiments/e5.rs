@@ -57,8 +57,8 @@ fn refs(pairs: &[(&str, Value)]) -> BTreeMap<String, Value> {
 pub fn experiment(actuator: Actuator, cal: &Calibration) -> Experiment {
     let muscles = actuator == Actuator::Muscles;
     let mut fmus = BTreeMap::new();
-    fmus.insert("pendulum".to_string(), "pendulum".to_string());
-    fmus.insert("ctrl".to_string(), "delay_pid".to_string());
+    fmus.insert("pendulum".to_string(), "pendulum".into());
+    fmus.insert("ctrl".to_string(), "delay_pid".into());
     let mut connections = vec![crate::master::experiment::Connection {
         from: "pendulum.beta".into(),
         to: "ctrl.measurement".into(),
@@ -76,7 +76,7 @@ pub fn experiment(actuator: Actuator, cal: &Calibration) -> Experiment {
     ]);
     if muscles {
         for m in ["flexor", "extensor"] {
-            fmus.insert(m.to_string(), "muscle".to_string());
+            fmus.insert(m.to_string(), "muscle".into());
             order.push(m.to_string());
             let c = |a: &str, b: &str| crate::master::experiment::Connection {
                 from: a.to_string(),

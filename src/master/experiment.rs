@@ -1,6 +1,8 @@
-//! Experiment files (JSON): which FMUs, start values, connections, step, stop time, recorded
-//! variables, scheduled input changes, and parameter sweeps. The same files drive the fmpy scripts.
+//! Experiment files (JSON): which FMUs (and with which FMI version), start values, connections,
+//! step, stop time, recorded variables, scheduled input changes, and parameter sweeps. The same
+//! files drive the fmpy scripts.
 
+use super::slave::FmiVersion;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -53,6 +55,65 @@ pub struct Event {
     pub set: BTreeMap<String, Value>,
 }
 
+/// An entry of `fmus`: the FMU (a model identifier or a `.fmu` path), as a plain string or as
+/// `{"fmu": ..., "fmi_version": "3.0"}`. Without a version the instance uses the default of the
+/// run (FMI 2.0, or what `hill --fmi` / `HILL_FMI_VERSION` says).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "an FMU: a model identifier or .fmu path, or {\"fmu\": <identifier or path>, \"fmi_version\": \"2.0\" or \"3.0\"}"
+)]
+pub enum FmuSpec {
+    Fmu(String),
+    Entry(FmuEntry),
+}
+
+/// The object form of an `fmus` entry.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FmuEntry {
+    pub fmu: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fmi_version: Option<String>,
+}
+
+impl FmuSpec {
+    /// The model identifier or `.fmu` path.
+    pub fn fmu(&self) -> &str {
+        match self {
+            Self::Fmu(s) => s,
+            Self::Entry(e) => &e.fmu,
+        }
+    }
+
+    /// The FMI version the entry names, as written.
+    pub fn fmi_version(&self) -> Option<&str> {
+        match self {
+            Self::Fmu(_) => None,
+            Self::Entry(e) => e.fmi_version.as_deref(),
+        }
+    }
+}
+
+impl From<&str> for FmuSpec {
+    fn from(s: &str) -> Self {
+        Self::Fmu(s.to_string())
+    }
+}
+
+impl From<String> for FmuSpec {
+    fn from(s: String) -> Self {
+        Self::Fmu(s)
+    }
+}
+
+/// The model identifier or path.
+impl std::fmt::Display for FmuSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.fmu())
+    }
+}
+
 /// One connection `"instance.variable"` -> `"instance.variable"`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -67,9 +128,10 @@ pub struct Experiment {
     pub name: String,
     #[serde(default)]
     pub description: String,
-    /// Instance name -> FMU: a model identifier (resolved to `target/fmu/<id>.fmu`) or a path to
-    /// a `.fmu` file (relative to the experiment file).
-    pub fmus: BTreeMap<String, String>,
+    /// Instance name -> FMU: a model identifier (resolved to `<fmu dir>/<id>.fmu`, for FMI 3.0
+    /// `<fmu dir>/fmi3/<id>.fmu`) or a path to a `.fmu` file (relative to the experiment file),
+    /// optionally with its FMI version ([`FmuSpec`]).
+    pub fmus: BTreeMap<String, FmuSpec>,
     /// Order of the instances for Gauss-Seidel tie-breaks (default: the keys of `fmus` sorted).
     #[serde(default)]
     pub order: Vec<String>,
@@ -120,6 +182,9 @@ pub struct Loaded {
     pub exp: Experiment,
     pub path: PathBuf,
     pub text: String,
+    /// The FMI version of the instances whose entry names none ([`super::default_fmi_version`]
+    /// when the file was loaded).
+    pub fmi_default: FmiVersion,
 }
 
 impl Loaded {
@@ -132,6 +197,7 @@ impl Loaded {
             exp,
             path: path.to_path_buf(),
             text,
+            fmi_default: super::default_fmi_version()?,
         };
         l.check_basic()?;
         Ok(l)
@@ -181,6 +247,20 @@ impl Loaded {
         if e.fmus.is_empty() {
             return Err(self.err("fmus", "no FMUs"));
         }
+        for (inst, spec) in &e.fmus {
+            if let Some(v) = spec.fmi_version() {
+                if FmiVersion::parse(v).is_none() {
+                    return Err(self.err(
+                        v,
+                        format!(
+                            "instance \"{inst}\" (FMU {}): fmi_version \"{v}\" is not an FMI \
+                             version this master imports; give \"2.0\" or \"3.0\"",
+                            spec.fmu()
+                        ),
+                    ));
+                }
+            }
+        }
         for name in &e.order {
             if !e.fmus.contains_key(name) {
                 return Err(self.err(name, format!("order names an unknown instance \"{name}\"")));
@@ -208,9 +288,20 @@ impl Loaded {
         Ok(())
     }
 
-    /// The FMU file of an instance.
+    /// The FMI version of an instance: its entry's, else [`Loaded::fmi_default`].
+    pub fn fmi_version(&self, instance: &str) -> FmiVersion {
+        self.exp
+            .fmus
+            .get(instance)
+            .and_then(FmuSpec::fmi_version)
+            .and_then(FmiVersion::parse)
+            .unwrap_or(self.fmi_default)
+    }
+
+    /// The FMU file of an instance (a model identifier of an FMI 3.0 instance is looked up in
+    /// the `fmi3` subfolder of `fmu_dir`, where `cargo xtask package` writes the FMI 3.0 FMUs).
     pub fn fmu_file(&self, instance: &str, fmu_dir: &Path) -> PathBuf {
-        let spec = &self.exp.fmus[instance];
+        let spec = self.exp.fmus[instance].fmu();
         if spec.ends_with(".fmu") {
             let p = PathBuf::from(spec);
             if p.is_absolute() {
@@ -218,6 +309,8 @@ impl Loaded {
             } else {
                 self.path.parent().unwrap_or(Path::new(".")).join(p)
             }
+        } else if self.fmi_version(instance) == FmiVersion::V3 {
+            fmu_dir.join("fmi3").join(format!("{spec}.fmu"))
         } else {
             fmu_dir.join(format!("{spec}.fmu"))
         }

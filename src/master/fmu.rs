@@ -1,7 +1,10 @@
 //! Opening an FMU: checks of the archive before anything runs (zip structure, no path outside the
 //! archive's root, modelDescription.xml, co-simulation, binary present), and the variable table
-//! with units read from the modelDescription (the `fmi` crate's schema does not carry units).
+//! with units read from the modelDescription (the `fmi` crate's schema does not carry units), of
+//! an FMI 2.0 (`<ScalarVariable>` with a type child) or FMI 3.0 (`<Float64>`, `<Int32>`,
+//! `<Boolean>`, ... elements) modelDescription.
 
+use super::slave::FmiVersion;
 use anyhow::{anyhow, bail, Context, Result};
 use std::collections::HashMap;
 use std::io::Read;
@@ -41,6 +44,9 @@ pub struct VarInfo {
 #[derive(Debug, Clone)]
 pub struct FmuInfo {
     pub path: PathBuf,
+    /// The `fmiVersion` of the modelDescription.
+    pub version: FmiVersion,
+    /// FMI 2.0: the guid; FMI 3.0: the instantiationToken.
     pub guid: String,
     pub model_identifier: String,
     pub vars: HashMap<String, VarInfo>,
@@ -49,7 +55,9 @@ pub struct FmuInfo {
 impl FmuInfo {
     /// Open and check an FMU file. Fails with a message naming the file for: a missing file, a
     /// file that is not a zip, an entry whose path leaves the archive's root, a missing or
-    /// malformed modelDescription.xml, no co-simulation interface, a missing linux64 binary.
+    /// malformed modelDescription.xml, an fmiVersion other than 2.0 and 3.0, no co-simulation
+    /// interface, a missing binary for this platform (FMI 2.0: linux64; FMI 3.0: the platform
+    /// tuple, e.g. x86_64-linux).
     pub fn open(path: &Path) -> Result<Self> {
         let file = std::fs::File::open(path)
             .with_context(|| format!("FMU {} cannot be opened", path.display()))?;
@@ -86,16 +94,27 @@ impl FmuInfo {
             )
         })?;
         let root = doc.root_element();
-        if root.attribute("fmiVersion") != Some("2.0") {
-            bail!(
-                "FMU {} is not an FMI 2.0 FMU (fmiVersion = {})",
+        let version = match root.attribute("fmiVersion") {
+            Some("2.0") => FmiVersion::V2,
+            Some("3.0") => FmiVersion::V3,
+            other => bail!(
+                "FMU {} is not an FMI 2.0 or 3.0 FMU (fmiVersion = {})",
                 path.display(),
-                root.attribute("fmiVersion").unwrap_or("missing")
-            );
-        }
+                other.unwrap_or("missing")
+            ),
+        };
+        let token_attr = match version {
+            FmiVersion::V2 => "guid",
+            FmiVersion::V3 => "instantiationToken",
+        };
         let guid = root
-            .attribute("guid")
-            .ok_or_else(|| anyhow!("FMU {}: modelDescription has no guid", path.display()))?
+            .attribute(token_attr)
+            .ok_or_else(|| {
+                anyhow!(
+                    "FMU {}: modelDescription has no {token_attr}",
+                    path.display()
+                )
+            })?
             .to_string();
         let cs = root
             .children()
@@ -105,12 +124,21 @@ impl FmuInfo {
             .attribute("modelIdentifier")
             .unwrap_or_default()
             .to_string();
-        let so = format!("binaries/linux64/{model_identifier}.so");
+        let (so, bin_dir) = match version {
+            FmiVersion::V2 => (
+                format!("binaries/linux64/{model_identifier}.so"),
+                "binaries/linux64/".to_string(),
+            ),
+            FmiVersion::V3 => (
+                super::fmi3::platform_binary(&model_identifier),
+                format!("{}/", super::fmi3::binary_dir()),
+            ),
+        };
         if !names.contains(&so) {
             let present: Vec<&str> = names
                 .iter()
                 .map(String::as_str)
-                .filter(|n| n.starts_with("binaries/linux64/"))
+                .filter(|n| n.starts_with(&bin_dir))
                 .collect();
             if present.is_empty() {
                 bail!(
@@ -124,49 +152,97 @@ impl FmuInfo {
                 present.join(", ")
             );
         }
-        let mut vars = HashMap::new();
-        if let Some(mv) = root.children().find(|n| n.has_tag_name("ModelVariables")) {
-            for sv in mv.children().filter(|n| n.has_tag_name("ScalarVariable")) {
-                let name = sv.attribute("name").unwrap_or_default().to_string();
-                let vr: u32 = sv
-                    .attribute("valueReference")
-                    .and_then(|v| v.parse().ok())
-                    .ok_or_else(|| {
-                        anyhow!(
-                            "FMU {}: variable {name} has no valid valueReference",
-                            path.display()
-                        )
-                    })?;
-                let Some(elem) = sv.children().find(|n| n.is_element()) else {
-                    continue;
-                };
-                let ty = match elem.tag_name().name() {
-                    "Real" => VarType::Real,
-                    "Integer" | "Enumeration" => VarType::Integer,
-                    "Boolean" => VarType::Boolean,
-                    _ => VarType::String,
-                };
-                vars.insert(
-                    name.clone(),
-                    VarInfo {
-                        name,
-                        vr,
-                        ty,
-                        causality: sv.attribute("causality").unwrap_or("local").to_string(),
-                        variability: sv
-                            .attribute("variability")
-                            .unwrap_or("continuous")
-                            .to_string(),
-                        unit: elem.attribute("unit").map(str::to_string),
-                    },
-                );
-            }
-        }
+        let vars = match root.children().find(|n| n.has_tag_name("ModelVariables")) {
+            Some(mv) => match version {
+                FmiVersion::V2 => vars2(mv, path)?,
+                FmiVersion::V3 => vars3(mv, path)?,
+            },
+            None => HashMap::new(),
+        };
         Ok(Self {
             path: path.to_path_buf(),
+            version,
             guid,
             model_identifier,
             vars,
         })
     }
+}
+
+fn value_reference(node: roxmltree::Node, name: &str, path: &Path) -> Result<u32> {
+    node.attribute("valueReference")
+        .and_then(|v| v.parse().ok())
+        .ok_or_else(|| {
+            anyhow!(
+                "FMU {}: variable {name} has no valid valueReference",
+                path.display()
+            )
+        })
+}
+
+/// The variables of an FMI 2.0 `<ModelVariables>`: `<ScalarVariable>` with a type child.
+fn vars2(mv: roxmltree::Node, path: &Path) -> Result<HashMap<String, VarInfo>> {
+    let mut vars = HashMap::new();
+    for sv in mv.children().filter(|n| n.has_tag_name("ScalarVariable")) {
+        let name = sv.attribute("name").unwrap_or_default().to_string();
+        let vr = value_reference(sv, &name, path)?;
+        let Some(elem) = sv.children().find(|n| n.is_element()) else {
+            continue;
+        };
+        let ty = match elem.tag_name().name() {
+            "Real" => VarType::Real,
+            "Integer" | "Enumeration" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            _ => VarType::String,
+        };
+        vars.insert(
+            name.clone(),
+            VarInfo {
+                name,
+                vr,
+                ty,
+                causality: sv.attribute("causality").unwrap_or("local").to_string(),
+                variability: sv
+                    .attribute("variability")
+                    .unwrap_or("continuous")
+                    .to_string(),
+                unit: elem.attribute("unit").map(str::to_string),
+            },
+        );
+    }
+    Ok(vars)
+}
+
+/// The variables of an FMI 3.0 `<ModelVariables>`: one element per variable named by its type.
+/// Float64, Int32 and Boolean are the types the master moves (as FMI 2.0's Real, Integer and
+/// Boolean); the others are listed as [`VarType::String`], which the master refuses by name.
+fn vars3(mv: roxmltree::Node, path: &Path) -> Result<HashMap<String, VarInfo>> {
+    let mut vars = HashMap::new();
+    for v in mv.children().filter(|n| n.is_element()) {
+        let name = v.attribute("name").unwrap_or_default().to_string();
+        let vr = value_reference(v, &name, path)?;
+        let ty = match v.tag_name().name() {
+            "Float64" => VarType::Real,
+            "Int32" => VarType::Integer,
+            "Boolean" => VarType::Boolean,
+            _ => VarType::String,
+        };
+        let variability = match (v.attribute("variability"), ty) {
+            (Some(x), _) => x,
+            (None, VarType::Real) => "continuous",
+            (None, _) => "discrete",
+        };
+        vars.insert(
+            name.clone(),
+            VarInfo {
+                name,
+                vr,
+                ty,
+                causality: v.attribute("causality").unwrap_or("local").to_string(),
+                variability: variability.to_string(),
+                unit: v.attribute("unit").map(str::to_string),
+            },
+        );
+    }
+    Ok(vars)
 }

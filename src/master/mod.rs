@@ -1,12 +1,16 @@
 //! The co-simulation master: experiment files, FMU checks, and fixed-step Jacobi / Gauss-Seidel
-//! coupling of FMI 2.0 co-simulation FMUs imported through the `fmi` crate.
+//! coupling of FMI 2.0 and FMI 3.0 co-simulation FMUs (FMI 2.0 imported through the `fmi` crate,
+//! FMI 3.0 through the `fmi-sys` bindings, [`fmi3`]; one interface over both, [`slave`]).
 
 pub mod experiment;
+pub mod fmi3;
 pub mod fmu;
 pub mod sim;
+pub mod slave;
 
-pub use experiment::{Algorithm, Experiment, Loaded, Value};
+pub use experiment::{Algorithm, Experiment, FmuSpec, Loaded, Value};
 pub use sim::{Prepared, Profile, Rows, RunResult};
+pub use slave::FmiVersion;
 
 /// Where the FMUs are when neither `--fmu-dir` nor `HILL_FMU_DIR` says otherwise: the
 /// `target/fmu` folder of the checkout this crate was built in (`cargo xtask package` writes it).
@@ -29,4 +33,42 @@ pub fn require_fmu_dir(dir: &std::path::Path) -> anyhow::Result<()> {
          their folder with --fmu-dir <DIR> or the HILL_FMU_DIR environment variable",
         dir.display()
     )
+}
+
+/// The FMI version set by [`set_default_fmi_version`] (0: not set, 2, 3).
+static DEFAULT_FMI: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Make `v` the FMI version of the instances whose experiment-file entry names none, for the
+/// files loaded from now on (`hill --fmi 3`).
+pub fn set_default_fmi_version(v: FmiVersion) {
+    let n = match v {
+        FmiVersion::V2 => 2,
+        FmiVersion::V3 => 3,
+    };
+    DEFAULT_FMI.store(n, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// The FMI version of the instances whose entry names none: the one set by
+/// [`set_default_fmi_version`], else `HILL_FMI_VERSION` (`2.0` or `3.0`), else FMI 2.0.
+pub fn default_fmi_version() -> anyhow::Result<FmiVersion> {
+    match DEFAULT_FMI.load(std::sync::atomic::Ordering::Relaxed) {
+        2 => return Ok(FmiVersion::V2),
+        3 => return Ok(FmiVersion::V3),
+        _ => {}
+    }
+    match std::env::var("HILL_FMI_VERSION") {
+        Ok(s) if !s.is_empty() => FmiVersion::parse(&s).ok_or_else(|| {
+            anyhow::anyhow!(
+                "HILL_FMI_VERSION = \"{s}\" is not an FMI version this master imports; give \"2.0\" or \"3.0\""
+            )
+        }),
+        _ => Ok(FmiVersion::V2),
+    }
+}
+
+/// Whether the reason of a run that ended early says an FMU ended the simulation after
+/// completing its step (FMI 2.0: fmi2Discard with fmi2Terminated; FMI 3.0: terminateSimulation),
+/// rather than that it could not complete a step.
+pub fn ended_by_termination(reason: &str) -> bool {
+    reason.contains("fmi2Terminated = true") || reason.contains("terminateSimulation = true")
 }

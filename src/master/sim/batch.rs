@@ -2,8 +2,7 @@
 //! or set in one FMI call, and the slots of the master's flat buffers they move from or to.
 
 use super::super::fmu::VarType;
-use fmi::fmi2::instance::{Common, InstanceCS};
-use fmi::fmi2::Fmi2Error;
+use super::super::slave::{FmiError, Slave};
 
 /// Values of one type to move between an instance and the master's buffer.
 #[derive(Default, Debug, Clone)]
@@ -56,10 +55,10 @@ impl Batch {
 
     pub(super) fn get(
         &self,
-        inst: &mut InstanceCS,
+        inst: &mut Slave,
         buf: &mut [f64],
         tmp: &mut Scratch,
-    ) -> std::result::Result<(), Fmi2Error> {
+    ) -> std::result::Result<(), FmiError> {
         if !self.real.vrs.is_empty() {
             let n = self.real.vrs.len();
             inst.get_real(&self.real.vrs, &mut tmp.real[..n])?;
@@ -86,10 +85,10 @@ impl Batch {
 
     pub(super) fn set(
         &self,
-        inst: &mut InstanceCS,
+        inst: &mut Slave,
         buf: &[f64],
         tmp: &mut Scratch,
-    ) -> std::result::Result<(), Fmi2Error> {
+    ) -> std::result::Result<(), FmiError> {
         if !self.real.vrs.is_empty() {
             let n = self.real.vrs.len();
             for (k, &s) in self.real.slots.iter().enumerate() {

@@ -6,7 +6,6 @@ use super::probe::{NoProbe, Probe, Profile};
 use super::rows::{Rows, RunResult};
 use super::{Prepared, Step};
 use anyhow::{bail, Result};
-use fmi::fmi2::instance::Common;
 use std::collections::BTreeMap;
 use std::time::Duration;
 

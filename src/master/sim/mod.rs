@@ -27,10 +27,9 @@ pub use rows::{Rows, RowsIter, RunResult};
 
 use super::experiment::Loaded;
 use super::fmu::FmuInfo;
+use super::slave::{FmiError, Import};
 use anyhow::anyhow;
 use batch::Batch;
-use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::Fmi2Error;
 
 /// An experiment resolved against its FMUs, ready to run any number of times.
 pub struct Prepared {
@@ -38,7 +37,7 @@ pub struct Prepared {
     /// Instance names in stepping order (Gauss-Seidel: connection-graph order).
     pub order: Vec<String>,
     infos: Vec<FmuInfo>,
-    imports: Vec<Fmi2Import>,
+    imports: Vec<Import>,
     /// Per instance: the outputs feeding connections (into the connection buffer).
     outs: Vec<Batch>,
     /// Per instance: the inputs fed by connections (from the connection buffer).
@@ -56,17 +55,12 @@ pub struct Prepared {
     scratch_len: usize,
 }
 
-/// The FMI status an FMU returned, by its FMI name (`fmi2Error`, ...).
-fn status_name(e: &Fmi2Error) -> String {
-    match e {
-        Fmi2Error::Discard => "fmi2Discard".into(),
-        Fmi2Error::Error => "fmi2Error".into(),
-        Fmi2Error::Fatal => "fmi2Fatal".into(),
-        other => other.to_string(),
-    }
+/// The FMI status an FMU returned, by its FMI name (`fmi2Error`, `fmi3Discard`, ...).
+fn status_name(e: &FmiError) -> String {
+    e.to_string()
 }
 
-fn status_msg(inst: &str, what: &str, t: f64, e: &Fmi2Error) -> anyhow::Error {
+fn status_msg(inst: &str, what: &str, t: f64, e: &FmiError) -> anyhow::Error {
     anyhow!("{inst}: {what} at t = {t} returned {}", status_name(e))
 }
 

@@ -4,10 +4,10 @@
 
 use super::super::experiment::{split, Loaded, Value};
 use super::super::fmu::{FmuInfo, VarType};
+use super::super::slave::Import;
 use super::batch::Batch;
 use super::Prepared;
-use anyhow::{anyhow, bail, Result};
-use fmi::fmi2::import::Fmi2Import;
+use anyhow::{bail, Result};
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -27,15 +27,29 @@ impl Prepared {
             }
         }
         // FMUs named by model identifier come from `fmu_dir`: say so when it is missing.
-        if let Some((n, spec)) = exp.fmus.iter().find(|(_, s)| !s.ends_with(".fmu")) {
+        if let Some((n, spec)) = exp.fmus.iter().find(|(_, s)| !s.fmu().ends_with(".fmu")) {
             super::super::require_fmu_dir(fmu_dir)
-                .map_err(|e| loaded.err(spec, format!("instance \"{n}\": {e:#}")))?;
+                .map_err(|e| loaded.err(spec.fmu(), format!("instance \"{n}\": {e:#}")))?;
         }
         let mut infos = Vec::new();
         for n in &names {
             let path = loaded.fmu_file(n, fmu_dir);
+            let spec = exp.fmus[n].fmu();
             let info = FmuInfo::open(&path)
-                .map_err(|e| loaded.err(&exp.fmus[n], format!("instance \"{n}\": {e:#}")))?;
+                .map_err(|e| loaded.err(spec, format!("instance \"{n}\": {e:#}")))?;
+            let want = loaded.fmi_version(n);
+            if info.version != want {
+                bail!(loaded.err(
+                    spec,
+                    format!(
+                        "instance \"{n}\": FMU {} is an FMI {} FMU, but the instance is run with \
+                         FMI {want}: give its entry \"fmi_version\": \"{}\" (or another file)",
+                        path.display(),
+                        info.version,
+                        info.version
+                    )
+                ));
+            }
             infos.push(info);
         }
         let idx = |n: &str| names.iter().position(|m| m == n);
@@ -170,7 +184,7 @@ impl Prepared {
             order: order_idx.iter().map(|&k| names[k].clone()).collect(),
             infos: order_idx.iter().map(|&k| infos[k].clone()).collect(),
             imports: {
-                let mut slots: Vec<Option<Fmi2Import>> = imports.into_iter().map(Some).collect();
+                let mut slots: Vec<Option<Import>> = imports.into_iter().map(Some).collect();
                 order_idx.iter().filter_map(|&k| slots[k].take()).collect()
             },
             outs: permute(outs),
@@ -239,28 +253,7 @@ fn stepping_order(graph: &[Vec<usize>]) -> Vec<usize> {
 }
 
 /// Import every FMU and load its binary once, so that a missing or broken binary or a refused
-/// GUID is reported before anything runs.
-fn import_all(infos: &[FmuInfo]) -> Result<Vec<Fmi2Import>> {
-    use fmi::traits::FmiImport;
-    let mut imports = Vec::new();
-    for info in infos {
-        let import: Fmi2Import = fmi::import::from_path(&info.path)
-            .map_err(|e| anyhow!("importing {}: {e}", info.path.display()))?;
-        if import.model_description().guid != info.guid {
-            bail!(
-                "{}: GUID mismatch between the archive and the importer",
-                info.path.display()
-            );
-        }
-        import.instantiate_cs("probe", false, false).map_err(|e| {
-            anyhow!(
-                "FMU {} cannot be instantiated (binary missing or broken, or GUID {} not \
-                 accepted): {e}",
-                info.path.display(),
-                info.guid
-            )
-        })?;
-        imports.push(import);
-    }
-    Ok(imports)
+/// GUID / instantiationToken is reported before anything runs.
+fn import_all(infos: &[FmuInfo]) -> Result<Vec<Import>> {
+    infos.iter().map(Import::open).collect()
 }

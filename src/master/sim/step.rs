@@ -4,23 +4,16 @@
 
 use super::super::experiment::{split, Algorithm, Event, Value};
 use super::super::fmu::VarType;
+use super::super::slave::{FmiVersion, Slave, StepEnd};
 use super::batch::{Batch, Scratch};
 use super::probe::{Call, Probe};
 use super::rows::Rows;
 use super::{status_msg, status_name, Prepared, Step};
 use anyhow::{anyhow, bail, Context, Result};
-use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
-use fmi::fmi2::Fmi2Error;
 use std::collections::BTreeMap;
 
 impl Prepared {
-    pub(super) fn set_value(
-        &self,
-        inst: &mut InstanceCS,
-        k: usize,
-        var: &str,
-        v: &Value,
-    ) -> Result<()> {
+    pub(super) fn set_value(&self, inst: &mut Slave, k: usize, var: &str, v: &Value) -> Result<()> {
         let info = self.infos[k]
             .vars
             .get(var)
@@ -31,7 +24,7 @@ impl Prepared {
             (VarType::Boolean, Value::Bool(b)) => inst.set_boolean(&[info.vr], &[i32::from(*b)]),
             _ => bail!("type mismatch setting {var}"),
         };
-        r.map(|_| ()).map_err(|e| {
+        r.map_err(|e| {
             anyhow!(
                 "{}.{var} = {v} was refused by the FMU ({})",
                 self.order[k],
@@ -40,11 +33,7 @@ impl Prepared {
         })
     }
 
-    pub(super) fn apply(
-        &self,
-        insts: &mut [InstanceCS],
-        set: &BTreeMap<String, Value>,
-    ) -> Result<()> {
+    pub(super) fn apply(&self, insts: &mut [Slave], set: &BTreeMap<String, Value>) -> Result<()> {
         for (r, v) in set {
             let (i, var) = split(r).ok_or_else(|| anyhow!("bad reference {r}"))?;
             let k = self
@@ -63,27 +52,23 @@ impl Prepared {
         &self,
         point: &BTreeMap<String, Value>,
         tmp: &mut Scratch,
-    ) -> Result<(Vec<InstanceCS>, Vec<f64>)> {
+    ) -> Result<(Vec<Slave>, Vec<f64>)> {
         let exp = &self.loaded.exp;
         let (t0, stop) = (exp.start, exp.stop);
         let mut insts = Vec::with_capacity(self.order.len());
         for (k, imp) in self.imports.iter().enumerate() {
-            let inst = imp
-                .instantiate_cs(&self.order[k], false, false)
-                .map_err(|e| {
-                    anyhow!(
-                        "instantiating {} ({}): {e}",
-                        self.order[k],
-                        self.infos[k].path.display()
-                    )
-                })?;
+            let inst = imp.instantiate(&self.order[k]).map_err(|e| {
+                anyhow!(
+                    "instantiating {} ({}): {e}",
+                    self.order[k],
+                    self.infos[k].path.display()
+                )
+            })?;
             insts.push(inst);
         }
         for (k, inst) in insts.iter_mut().enumerate() {
-            inst.setup_experiment(None, t0, Some(stop))
-                .map_err(|e| status_msg(&self.order[k], "fmi2SetupExperiment", t0, &e))?;
-            inst.enter_initialization_mode()
-                .map_err(|e| status_msg(&self.order[k], "fmi2EnterInitializationMode", t0, &e))?;
+            inst.enter_initialization(t0, stop)
+                .map_err(|(call, e)| status_msg(&self.order[k], &call, t0, &e))?;
         }
         self.apply(&mut insts, &exp.start_values)
             .context("start values")?;
@@ -111,8 +96,9 @@ impl Prepared {
                 .map_err(|e| status_msg(&self.order[k], "setting inputs", t0, &e))?;
         }
         for (k, inst) in insts.iter_mut().enumerate() {
-            inst.exit_initialization_mode()
-                .map_err(|e| status_msg(&self.order[k], "fmi2ExitInitializationMode", t0, &e))?;
+            inst.exit_initialization().map_err(|e| {
+                status_msg(&self.order[k], &e.call("ExitInitializationMode"), t0, &e)
+            })?;
         }
         for (k, inst) in insts.iter_mut().enumerate() {
             self.outs[k]
@@ -125,7 +111,7 @@ impl Prepared {
     /// One communication step of every FMU from `t` to `t + h` (Jacobi or Gauss-Seidel).
     pub(super) fn macro_step(
         &self,
-        insts: &mut [InstanceCS],
+        insts: &mut [Slave],
         conn: &mut [f64],
         t: f64,
         h: f64,
@@ -153,22 +139,29 @@ impl Prepared {
             let p0 = probe.start(Call::Step);
             let stepped = inst.do_step(t, h, true);
             probe.stop(k, Call::Step, p0);
+            let v = inst.version();
             match stepped {
-                Ok(_) => {}
-                Err(Fmi2Error::Discard) => {
-                    return Ok(if inst.terminated().unwrap_or(false) {
-                        Step::Terminated(format!(
+                Ok(StepEnd::Done) => {}
+                Ok(StepEnd::Terminated) => {
+                    return Ok(Step::Terminated(match v {
+                        FmiVersion::V2 => format!(
                             "{} terminated the simulation (fmi2Discard, fmi2Terminated = true)",
                             self.order[k]
-                        ))
-                    } else {
-                        Step::Discarded(format!(
-                            "{} discarded the step from t = {t} (fmi2Discard)",
+                        ),
+                        FmiVersion::V3 => format!(
+                            "{} terminated the simulation (fmi3DoStep: terminateSimulation = true)",
                             self.order[k]
-                        ))
-                    });
+                        ),
+                    }));
                 }
-                Err(e) => return Err(status_msg(&self.order[k], "fmi2DoStep", t, &e)),
+                Ok(StepEnd::Discarded) => {
+                    return Ok(Step::Discarded(format!(
+                        "{} discarded the step from t = {t} ({}Discard)",
+                        self.order[k],
+                        v.prefix()
+                    )));
+                }
+                Err(e) => return Err(status_msg(&self.order[k], &e.call("DoStep"), t, &e)),
             }
             if !jacobi {
                 let p0 = probe.start(Call::Get);
@@ -196,7 +189,7 @@ impl Prepared {
     #[allow(clippy::too_many_arguments)]
     pub(super) fn record_coupled(
         &self,
-        insts: &mut [InstanceCS],
+        insts: &mut [Slave],
         conn: &[f64],
         rec: &mut [f64],
         rows: &mut Rows,
@@ -213,7 +206,7 @@ impl Prepared {
     /// Get the recorded variables into `rec` and append them to `rows`.
     pub(super) fn record(
         &self,
-        insts: &mut [InstanceCS],
+        insts: &mut [Slave],
         rec: &mut [f64],
         rows: &mut Rows,
         t: f64,
@@ -226,7 +219,7 @@ impl Prepared {
     /// Get the variables of `batches` (one per FMU) into `rec` and append `rec` to `rows`.
     fn record_with(
         batches: &[Batch],
-        insts: &mut [InstanceCS],
+        insts: &mut [Slave],
         rec: &mut [f64],
         rows: &mut Rows,
         t: f64,
@@ -247,7 +240,7 @@ impl Prepared {
     /// Apply the events due at `t` (those with time <= t within a tolerance).
     pub(super) fn apply_events(
         &self,
-        insts: &mut [InstanceCS],
+        insts: &mut [Slave],
         events: &[Event],
         next: &mut usize,
         t: f64,

@@ -1,17 +1,17 @@
 //! Error-controlled communication steps with rollback (`variable_step` in the experiment file).
 
 use super::super::experiment::{Value, VariableStep};
+use super::super::slave::{Slave, State};
 use super::batch::Scratch;
 use super::probe::NoProbe;
 use super::rows::{Rows, RunResult};
 use super::{status_msg, Prepared, Step};
 use anyhow::Result;
-use fmi::fmi2::instance::{Common, InstanceCS};
 use std::collections::BTreeMap;
 
 impl Prepared {
     /// Error-controlled communication steps with rollback (step doubling): from every accepted
-    /// point the FMU states are saved (fmi2GetFMUstate), one step of size H and, from the restored
+    /// point the FMU states are saved (fmi2GetFMUstate / fmi3GetFMUState), one step of size H and, from the restored
     /// states, two steps of H/2 are taken; the largest difference of the coupled values, scaled
     /// by `tolerance` (max(1, |value|)), decides. Accepted: the two half steps stand and H grows;
     /// rejected: the states are restored and H shrinks (never below `min_step`, at which a step is
@@ -26,10 +26,13 @@ impl Prepared {
         let (mut insts, mut conn) = self.start(point, tmp)?;
         let mut saved = Vec::with_capacity(insts.len());
         for (k, inst) in insts.iter_mut().enumerate() {
-            saved.push(inst.get_fmu_state().map_err(|e| {
+            saved.push(inst.get_state().map_err(|e| {
                 status_msg(
                     &self.order[k],
-                    "fmi2GetFMUstate (variable steps need canGetAndSetFMUstate)",
+                    &format!(
+                        "{} (variable steps need canGetAndSetFMUstate)",
+                        e.call("GetFMUstate")
+                    ),
                     exp.start,
                     &e,
                 )
@@ -52,28 +55,21 @@ impl Prepared {
         let (mut t, mut h) = (exp.start, exp.step.clamp(vs.min_step, vs.max_step));
         let mut ended_early = None;
         let mut full = conn.clone();
-        let restore = |insts: &mut [InstanceCS],
-                       saved: &[fmi::fmi2::instance::FmuState],
-                       order: &[String],
-                       t: f64|
-         -> Result<()> {
-            for (k, inst) in insts.iter_mut().enumerate() {
-                use fmi::traits::FmiStatus;
-                inst.set_fmu_state(&saved[k])
-                    .ok()
-                    .map_err(|e| status_msg(&order[k], "fmi2SetFMUstate", t, &e))?;
-            }
-            Ok(())
-        };
+        let restore =
+            |insts: &mut [Slave], saved: &[State], order: &[String], t: f64| -> Result<()> {
+                for (k, inst) in insts.iter_mut().enumerate() {
+                    inst.set_state(&saved[k])
+                        .map_err(|e| status_msg(&order[k], &e.call("SetFMUstate"), t, &e))?;
+                }
+                Ok(())
+            };
         let tiny = 1e-12 * (exp.stop - exp.start).abs().max(1.0);
         while t < exp.stop - tiny {
             self.apply_events(&mut insts, &events, &mut next_event, t, tiny)?;
             // Save the states at t (after the events), and the coupled values.
             for (k, inst) in insts.iter_mut().enumerate() {
-                use fmi::traits::FmiStatus;
-                inst.update_fmu_state(&saved[k])
-                    .ok()
-                    .map_err(|e| status_msg(&self.order[k], "fmi2GetFMUstate", t, &e))?;
+                inst.update_state(&saved[k])
+                    .map_err(|e| status_msg(&self.order[k], &e.call("GetFMUstate"), t, &e))?;
             }
             let conn_t = conn.clone();
             let next_stop = events
