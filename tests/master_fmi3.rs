@@ -34,8 +34,12 @@ fn load(file: &str) -> Loaded {
     l
 }
 
+/// A run as bits: the times, every recorded value, and when it ended early (and whether by
+/// termination rather than a discarded step).
+type Bits = (Vec<u64>, Vec<u64>, Option<(u64, bool)>);
+
 /// Every recorded value, time and the end of a run, as bits.
-fn bits(r: &RunResult) -> (Vec<u64>, Vec<u64>, Option<(u64, bool)>) {
+fn bits(r: &RunResult) -> Bits {
     (
         r.times.iter().map(|t| t.to_bits()).collect(),
         r.rows.iter().flatten().map(|x| x.to_bits()).collect(),
@@ -46,7 +50,7 @@ fn bits(r: &RunResult) -> (Vec<u64>, Vec<u64>, Option<(u64, bool)>) {
 }
 
 /// Run the points `pick` (all when `None`) of `loaded`, returning their traces as bits.
-fn run(loaded: Loaded, pick: Option<&[usize]>) -> Vec<(Vec<u64>, Vec<u64>, Option<(u64, bool)>)> {
+fn run(loaded: Loaded, pick: Option<&[usize]>) -> Vec<Bits> {
     let prep = Prepared::new(loaded, &fmu_dir()).unwrap();
     let points = prep.points();
     let idx: Vec<usize> = match pick {

@@ -92,7 +92,9 @@ pub enum StepEnd {
     Discarded,
 }
 
-/// An FMU imported once, its binary loaded.
+/// An FMU imported once, its binary loaded. (One per FMU of a file: the size of the FMI 2.0
+/// variant does not matter, and unboxed it costs the FMI 2.0 path nothing.)
+#[allow(clippy::large_enum_variant)]
 pub enum Import {
     V2(Fmi2Import),
     V3(Import3),
@@ -153,7 +155,9 @@ fn wrong_state() -> FmiError {
     FmiError::V3(Status3(3))
 }
 
-/// One co-simulation instance of either version.
+/// One co-simulation instance of either version. (A few per run, in one Vec: the FMI 2.0
+/// variant stays unboxed so that its calls take no extra indirection.)
+#[allow(clippy::large_enum_variant)]
 pub enum Slave {
     V2(InstanceCS),
     V3(Instance3),
