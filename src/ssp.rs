@@ -150,6 +150,21 @@ pub fn package(loaded: Loaded, index: usize, fmu_dir: &Path) -> Result<Package> 
             ),
         ));
     }
+    if let Some(inst) = loaded
+        .exp
+        .fmus
+        .keys()
+        .find(|i| loaded.fmi_version(i) != crate::master::FmiVersion::V2)
+    {
+        return Err(loaded.err(
+            inst,
+            format!(
+                "instance \"{inst}\" is run with FMI {}: the SSP export packs FMI 2.0 FMUs only \
+                 (run it without --fmi 3 / HILL_FMI_VERSION, or give the entry \"fmi_version\": \"2.0\")",
+                loaded.fmi_version(inst)
+            ),
+        ));
+    }
     // Every check of a run (FMUs, variables, types, causalities, units) before anything is written.
     let prep = Prepared::new(loaded, fmu_dir)?;
     let points = prep.points();

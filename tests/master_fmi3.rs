@@ -310,3 +310,17 @@ fn hill_run_takes_the_fmi_switch() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("\"4\" is not an FMI version"));
 }
+
+#[test]
+fn the_ssp_export_refuses_fmi3_instances_by_name() {
+    let mut l = load("e5_torque.json");
+    l.fmi_default = FmiVersion::V3;
+    let msg = match hill_cosim::ssp::package(l, 0, &fmu_dir()) {
+        Ok(_) => panic!("an FMI 3.0 instance was packed into an SSP"),
+        Err(e) => format!("{e:#}"),
+    };
+    assert!(
+        msg.contains("is run with FMI 3.0") && msg.contains("FMI 2.0 FMUs only"),
+        "{msg}"
+    );
+}
