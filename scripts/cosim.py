@@ -142,11 +142,11 @@ def normalize(exp: dict, path=pathlib.Path("<experiment>")) -> dict:
         raise CosimError(f"{path}: stop = {e['stop']} must be finite and > start = {e['start']}")
     if not e["fmus"]:
         raise CosimError(f"{path}: no FMUs")
-    e["fmi_versions"] = {}
+    e["_fmi_versions"] = {}
     for inst, spec in e["fmus"].items():
         e["fmus"][inst], v = fmu_entry(spec, inst, path)
         if v is not None:
-            e["fmi_versions"][inst] = v
+            e["_fmi_versions"][inst] = v
     return e
 
 
@@ -388,7 +388,7 @@ class Prepared:
         try:
             for n in names:
                 spec = exp["fmus"][n]
-                version = exp["fmi_versions"].get(n, self.fmi_default)
+                version = exp.get("_fmi_versions", {}).get(n, self.fmi_default)
                 folder = fmu_dir / "fmi3" if version == "3.0" else fmu_dir
                 p = pathlib.Path(spec) if spec.endswith(".fmu") else folder / f"{spec}.fmu"
                 if spec.endswith(".fmu") and not p.is_absolute():

@@ -79,7 +79,7 @@ def test_mixed_versions_are_bit_identical():
     exp = json.loads((EXP / "e5_muscles.json").read_text())
     exp["fmus"]["pendulum"] = {"fmu": "pendulum", "fmi_version": "3.0"}
     mixed = cosim.normalize(exp, EXP / "e5_muscles.json")
-    assert mixed["fmi_versions"] == {"pendulum": "3.0"}
+    assert mixed["_fmi_versions"] == {"pendulum": "3.0"}
     with cosim.Prepared(mixed, fmi_version="2.0") as prep:
         assert [u.version for u in prep.units if u.name == "pendulum"] == ["3.0"]
         assert {u.version for u in prep.units if u.name != "pendulum"} == {"2.0"}
