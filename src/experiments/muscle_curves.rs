@@ -60,7 +60,7 @@ fn experiment() -> Experiment {
         name: "muscle_characteristics".into(),
         description: "The muscle FMU's characteristic curves (src/experiments/muscle_curves.rs)"
             .into(),
-        fmus: BTreeMap::from([("m".to_string(), "muscle".to_string())]),
+        fmus: BTreeMap::from([("m".to_string(), "muscle".into())]),
         order: Vec::new(),
         start_values: BTreeMap::from([
             ("m.init_equilibrium".to_string(), Value::Bool(false)),
@@ -117,6 +117,7 @@ pub fn samples(fmu_dir: &Path) -> Result<Vec<Sample>> {
         exp,
         path: PathBuf::from("<muscle characteristics>"),
         text,
+        fmi_default: crate::master::default_fmi_version()?,
     };
     let prep = Prepared::new(loaded, fmu_dir)?;
     let p = MuscleParams::default();

@@ -9,8 +9,8 @@
 //! `error`:
 //!
 //! - `status`: `settled` or `growing` (the run reached the stop time; which one by the drift
-//!   test of [`status`]), `toppled` (an FMU ended the run with fmi2Discard + fmi2Terminated, e.g.
-//!   the pendulum passing its topple angle; `t_end` is when), `failed` (the run returned an
+//!   test of [`status`]), `toppled` (an FMU ended the run with fmi2Discard + fmi2Terminated, or with FMI
+//!   3.0 terminateSimulation, e.g. the pendulum passing its topple angle; `t_end` is when), `failed` (the run returned an
 //!   error, e.g. a bad parameter refused by an FMU, or an FMU discarded a step without
 //!   terminating; `error` says why). A failed point does not stop the sweep.
 //! - `peak_abs_<metric>`: max |metric| over the recorded communication points (metric: the first
@@ -185,7 +185,7 @@ pub fn classify(
             let d = status::drift(&values, start, stop, step);
             (status::decide(d, lag), stop, peak, d, String::new())
         }
-        Some((t, why)) if why.contains("fmi2Terminated = true") => {
+        Some((t, why)) if crate::master::ended_by_termination(why) => {
             (Status::Toppled, *t, peak, Drift::NONE, String::new())
         }
         Some((t, why)) => (Status::Failed, *t, peak, Drift::NONE, why.clone()),
