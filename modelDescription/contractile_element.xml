@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of contractile_element by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="contractile_element" guid="{6a1c3f0e-2b7d-4c55-9f0e-f0f6fb4065f6}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="contractile_element" guid="{6a1c3f0e-2b7d-4c55-9f0e-e7f5859935ef}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="contractile_element" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -28,17 +29,17 @@
     <!-- 3 -->
     <ScalarVariable name="F_CE" valueReference="2" description="CE force F_CE = F_SE = F_AE + F_PDE (2)" causality="output" variability="continuous" initial="calculated"><Real unit="N"/></ScalarVariable>
     <!-- 4 -->
-    <ScalarVariable name="v_CE" valueReference="3" description="CE velocity dl_CE/dt (negative = shortening)" causality="output" variability="continuous" initial="calculated"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="v_CE" valueReference="3" description="CE velocity dl_CE/dt (negative = shortening)" causality="output" variability="continuous" initial="calculated"><Real unit="m/s" derivative="5"/></ScalarVariable>
     <!-- 5 -->
-    <ScalarVariable name="l_CE" valueReference="4" description="CE length y2" causality="output" variability="continuous" initial="calculated"><Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <ScalarVariable name="l_CE" valueReference="4" description="CE length y2" causality="output" variability="continuous" initial="calculated"><Real unit="m" displayUnit="mm" nominal="0.1"/></ScalarVariable>
     <!-- 6 -->
-    <ScalarVariable name="l_AE" valueReference="5" description="AE/PDE length y1 = l_CE - l_SE (3)" causality="output" variability="continuous" initial="calculated"><Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <ScalarVariable name="l_AE" valueReference="5" description="AE/PDE length y1 = l_CE - l_SE (3)" causality="output" variability="continuous" initial="calculated"><Real unit="m" displayUnit="mm" nominal="0.1"/></ScalarVariable>
     <!-- 7 -->
     <ScalarVariable name="F_AE" valueReference="6" description="AE force q F_AE_max (A.4)" causality="output" variability="continuous" initial="calculated"><Real unit="N"/></ScalarVariable>
     <!-- 8 -->
     <ScalarVariable name="F_PDE" valueReference="7" description="PDE force d_PDE dl_AE/dt (A.1)" causality="output" variability="continuous" initial="calculated"><Real unit="N"/></ScalarVariable>
     <!-- 9 -->
-    <ScalarVariable name="v_AE" valueReference="8" description="AE/PDE velocity dl_AE/dt" causality="output" variability="continuous" initial="calculated"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="v_AE" valueReference="8" description="AE/PDE velocity dl_AE/dt" causality="output" variability="continuous" initial="calculated"><Real unit="m/s" derivative="6"/></ScalarVariable>
     <!-- 10 -->
     <ScalarVariable name="d_PDE" valueReference="9" description="PDE damping coefficient d_PDE(F_CE) (A.2)" causality="output" variability="continuous" initial="calculated"><Real unit="N.s/m"/></ScalarVariable>
     <!-- 11 -->
@@ -64,15 +65,19 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="3" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="4" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="5" dependencies="" dependenciesKind=""/>
-      <Unknown index="6" dependencies="" dependenciesKind=""/>
-      <Unknown index="7" dependencies="1" dependenciesKind="fixed"/>
-      <Unknown index="8" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="9" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="10" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="3" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="5 6" dependenciesKind="dependent dependent"/>
+      <Unknown index="6" dependencies="5 6" dependenciesKind="dependent dependent"/>
+      <Unknown index="7" dependencies="1 5 6" dependenciesKind="fixed dependent dependent"/>
+      <Unknown index="8" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="9" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="10" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="9" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="3" dependencies="1 2 11 12 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="4" dependencies="1 2 11 12 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

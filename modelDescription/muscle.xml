@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="muscle" guid="{6a1c3f0e-2b7d-4c55-9f0e-f97624225dcb}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="muscle" guid="{6a1c3f0e-2b7d-4c55-9f0e-bc656b74ee73}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+  <ModelExchange modelIdentifier="muscle" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -31,9 +32,9 @@
     <!-- 4 -->
     <ScalarVariable name="F_MTC" valueReference="3" description="MTC force F_MTC = F_SEE + F_SDE" causality="output" variability="continuous" initial="calculated"><Real unit="N"/></ScalarVariable>
     <!-- 5 -->
-    <ScalarVariable name="l_CE" valueReference="4" description="Contractile element length (state)" causality="output" variability="continuous" initial="calculated"><Real unit="m" displayUnit="mm"/></ScalarVariable>
+    <ScalarVariable name="l_CE" valueReference="4" description="Contractile element length (state)" causality="output" variability="continuous" initial="calculated"><Real unit="m" displayUnit="mm" nominal="0.1"/></ScalarVariable>
     <!-- 6 -->
-    <ScalarVariable name="v_CE" valueReference="5" description="CE velocity from the force balance F_SEE + F_SDE = F_CE + F_PEE (negative = shortening)" causality="output" variability="continuous" initial="calculated"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="v_CE" valueReference="5" description="CE velocity from the force balance F_SEE + F_SDE = F_CE + F_PEE (negative = shortening)" causality="output" variability="continuous" initial="calculated"><Real unit="m/s" derivative="5"/></ScalarVariable>
     <!-- 7 -->
     <ScalarVariable name="q" valueReference="6" description="Activation q = (q0 + (rho gamma)^nu) / (1 + (rho gamma)^nu) (Hatze)" causality="output" variability="continuous" initial="calculated"><Real unit="1"/></ScalarVariable>
     <!-- 8 -->
@@ -118,22 +119,28 @@
     <ScalarVariable name="interpolate_u" valueReference="46" description="false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
     <!-- 48 -->
     <ScalarVariable name="gamma_start_is_u" valueReference="47" description="true: gamma starts at the input u at initialization instead of gamma_start (a muscle in equilibrium with its stimulation; the experiments use it)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <!-- 49 -->
+    <ScalarVariable name="der(gamma)" valueReference="48" description="Hatze dgamma/dt = m (u - gamma) for the stimulation as set (the derivative of the Model Exchange state gamma)" causality="local" variability="continuous" initial="calculated"><Real unit="1/s" derivative="8"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies="2 3" dependenciesKind="dependent dependent"/>
-      <Unknown index="5" dependencies="" dependenciesKind=""/>
-      <Unknown index="6" dependencies="2 3" dependenciesKind="dependent dependent"/>
-      <Unknown index="7" dependencies="" dependenciesKind=""/>
-      <Unknown index="8" dependencies="" dependenciesKind=""/>
-      <Unknown index="9" dependencies="2" dependenciesKind="dependent"/>
-      <Unknown index="10" dependencies="" dependenciesKind=""/>
-      <Unknown index="11" dependencies="2 3" dependenciesKind="dependent dependent"/>
-      <Unknown index="12" dependencies="2 3" dependenciesKind="dependent dependent"/>
-      <Unknown index="13" dependencies="" dependenciesKind=""/>
-      <Unknown index="14" dependencies="2" dependenciesKind="dependent"/>
-      <Unknown index="45" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="6" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="7" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="8" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="9" dependencies="2 5 8" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="10" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="11" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="12" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="13" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="14" dependencies="2 5 8" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="45" dependencies="5 8" dependenciesKind="dependent dependent"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="6" dependencies="1 2 3 5 8" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="1 2 3 5 8" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="4" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="5" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
@@ -147,6 +154,7 @@
       <Unknown index="13" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="14" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="45" dependencies="1 2 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

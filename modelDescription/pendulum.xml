@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="pendulum" guid="{6a1c3f0e-2b7d-4c55-9f0e-5069f1f2b94e}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="pendulum" guid="{6a1c3f0e-2b7d-4c55-9f0e-056b54e034ea}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="pendulum" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -12,6 +13,7 @@
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/><DisplayUnit name="deg/s" factor="57.29577951308232"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events: initialization results, releases, saturations, termination"/>
@@ -32,7 +34,7 @@
     <!-- 4 -->
     <ScalarVariable name="theta" valueReference="3" description="Absolute angle of S1 from the vertical (forward positive)" causality="output" variability="continuous" initial="calculated"><Real unit="rad" displayUnit="deg"/></ScalarVariable>
     <!-- 5 -->
-    <ScalarVariable name="omega" valueReference="4" description="Angular velocity d theta/dt of S1" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="omega" valueReference="4" description="Angular velocity d theta/dt of S1" causality="output" variability="continuous" initial="calculated"><Real unit="rad/s" displayUnit="deg/s" derivative="4"/></ScalarVariable>
     <!-- 6 -->
     <ScalarVariable name="alpha" valueReference="5" description="Foot rotation alpha(t) of the prescribed perturbation" causality="output" variability="continuous" initial="calculated"><Real unit="rad" displayUnit="deg"/></ScalarVariable>
     <!-- 7 -->
@@ -75,22 +77,28 @@
     <ScalarVariable name="toppled" valueReference="24" description="|theta| &gt; topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)" causality="output" variability="discrete" initial="calculated"><Boolean/></ScalarVariable>
     <!-- 26 -->
     <ScalarVariable name="interpolate_inputs" valueReference="25" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact"><Boolean start="false"/></ScalarVariable>
+    <!-- 27 -->
+    <ScalarVariable name="der(omega)" valueReference="26" description="Angular acceleration theta'' = (m g h_COG sin(theta) + tau + r_moment (F_flexor - F_extensor)) / J for the inputs acting now (the derivative of the Model Exchange state omega)" causality="local" variability="continuous" initial="calculated"><Real unit="rad/s2" derivative="5"/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies="" dependenciesKind=""/>
-      <Unknown index="5" dependencies="" dependenciesKind=""/>
-      <Unknown index="6" dependencies="" dependenciesKind=""/>
-      <Unknown index="7" dependencies="" dependenciesKind=""/>
-      <Unknown index="8" dependencies="" dependenciesKind=""/>
-      <Unknown index="9" dependencies="" dependenciesKind=""/>
-      <Unknown index="10" dependencies="" dependenciesKind=""/>
-      <Unknown index="11" dependencies="" dependenciesKind=""/>
-      <Unknown index="12" dependencies="" dependenciesKind=""/>
-      <Unknown index="22" dependencies="1 2 3" dependenciesKind="fixed fixed fixed"/>
-      <Unknown index="23" dependencies="1 2 3" dependenciesKind="fixed fixed fixed"/>
-      <Unknown index="25" dependencies="" dependenciesKind=""/>
+      <Unknown index="4" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="5" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="6" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="7" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="8" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="9" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="10" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="11" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="12" dependencies="4 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="22" dependencies="1 2 3 4 5" dependenciesKind="fixed fixed fixed dependent dependent"/>
+      <Unknown index="23" dependencies="1 2 3 4 5" dependenciesKind="fixed fixed fixed dependent dependent"/>
+      <Unknown index="25" dependencies="4 5" dependenciesKind="dependent dependent"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="5" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="27" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="4" dependencies="13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="5" dependencies="13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
@@ -104,6 +112,7 @@
       <Unknown index="22" dependencies="1 2 3 13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="23" dependencies="1 2 3 13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
       <Unknown index="25" dependencies="13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+      <Unknown index="27" dependencies="1 2 3 13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

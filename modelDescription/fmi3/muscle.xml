@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-cc06e469e766}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-1653b49c4cb9}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -22,7 +22,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="1" stepSize="0.001"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="48" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>
+    <Float64 name="time" valueReference="49" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>
     <Float64 name="u" valueReference="0" description="Neural stimulation u in [0, 1] (input of Hatze's activation dynamics dgamma/dt = m (u - gamma)); default 1 against the resting gamma_start: an isometric contraction" causality="input" variability="continuous" unit="1" min="0" max="1" start="1"/>
     <Float64 name="l_MTC" valueReference="1" description="Muscle-tendon unit length; between communication points it moves with v_MTC (first-order hold)" causality="input" variability="continuous" unit="m" displayUnit="mm" min="0" start="0.34"/>
     <Float64 name="v_MTC" valueReference="2" description="Muscle-tendon unit velocity dl_MTC/dt (negative = shortening)" causality="input" variability="continuous" unit="m/s" start="0"/>
@@ -71,6 +71,7 @@
     <Boolean name="init_equilibrium" valueReference="45" description="true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and gamma (gamma_start, or u with gamma_start_is_u); false: l_CE = l_CE_start" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Boolean name="interpolate_u" valueReference="46" description="false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="gamma_start_is_u" valueReference="47" description="true: gamma starts at the input u at initialization instead of gamma_start (a muscle in equilibrium with its stimulation; the experiments use it)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="der(gamma)" valueReference="48" description="Hatze dgamma/dt = m (u - gamma) for the stimulation as set (the derivative of the Model Exchange state gamma)" causality="local" variability="continuous" initial="calculated" unit="1/s"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="1 2" dependenciesKind="dependent dependent"/>

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-81c57c7f2108}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-1d0ef0beb5fc}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -12,6 +12,7 @@
     <Unit name="m/s2"><BaseUnit m="1" s="-2"/></Unit>
     <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/><DisplayUnit name="deg/s" factor="57.29577951308232"/></Unit>
+    <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events: initialization results, releases, saturations, termination"/>
@@ -23,7 +24,7 @@
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.002"/>
   <ModelVariables>
-    <Float64 name="time" valueReference="26" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>
+    <Float64 name="time" valueReference="27" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>
     <Float64 name="tau" valueReference="0" description="Torque of the direct torque generator on S1 (forward positive), held over the step" causality="input" variability="continuous" unit="N.m" start="0"/>
     <Float64 name="F_flexor" valueReference="1" description="Flexor muscle force (pulling positive; the muscle model's serial damper can make it slightly negative at a slack tendon); torque +r_moment F_flexor" causality="input" variability="continuous" unit="N" start="0"/>
     <Float64 name="F_extensor" valueReference="2" description="Extensor muscle force (pulling positive, see F_flexor); torque -r_moment F_extensor (restores a forward lean)" causality="input" variability="continuous" unit="N" start="0"/>
@@ -50,6 +51,7 @@
     <Int32 name="perturbation" valueReference="23" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
     <Boolean name="toppled" valueReference="24" description="|theta| &gt; topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)" causality="output" variability="discrete" initial="calculated"/>
     <Boolean name="interpolate_inputs" valueReference="25" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact" start="false"/>
+    <Float64 name="der(omega)" valueReference="26" description="Angular acceleration theta'' = (m g h_COG sin(theta) + tau + r_moment (F_flexor - F_extensor)) / J for the inputs acting now (the derivative of the Model Exchange state omega)" causality="local" variability="continuous" initial="calculated" unit="rad/s2"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="3" dependencies="" dependenciesKind=""/>

@@ -1,7 +1,8 @@
 //! [`crate::export_fmu!`]: the `#[no_mangle] extern "C"` FMI 2.0 functions of a cdylib, each a
 //! call of the layer's function of the same name in [`crate::api`].
 
-/// Emit all FMI 2.0 co-simulation functions of a cdylib for the model type `$m`.
+/// Emit all FMI 2.0 functions of a cdylib for the model type `$m`: co-simulation, Model Exchange
+/// ([`crate::export_fmu_me!`]) and the FMI 3.0 ones ([`crate::export_fmu3!`]).
 ///
 /// ```ignore
 /// fmi_export::export_fmu!(hill_fmus::contractile_element::ContractileElement);
@@ -10,6 +11,7 @@
 macro_rules! export_fmu {
     ($m:ty) => {
         $crate::export_fmu3!($m);
+        $crate::export_fmu_me!($m);
         #[allow(non_snake_case, non_upper_case_globals, clippy::missing_safety_doc)]
         #[deny(unsafe_op_in_unsafe_fn)]
         mod __fmi2_exports {

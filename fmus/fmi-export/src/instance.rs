@@ -31,6 +31,8 @@ pub struct Instance<M: FmuModel> {
     /// boxes; it is only ever compared with them, never dereferenced, so a foreign or freed
     /// pointer is refused and the states live exactly as long as the instance keeps them.
     pub snapshots: Vec<Box<RunState<M>>>,
+    /// Instantiated as fmi2ModelExchange (its states are those of [`crate::machine_me`]).
+    pub me: bool,
 }
 
 impl<M: FmuModel> Instance<M> {
@@ -40,6 +42,7 @@ impl<M: FmuModel> Instance<M> {
             core,
             run: RunState::new(),
             snapshots: Vec::new(),
+            me: false,
         }
     }
 

@@ -29,20 +29,25 @@
 
 pub mod api;
 pub mod api3;
+pub mod api_me;
 pub mod default_run;
 mod export;
 mod export3;
+mod export_me;
 pub mod ffi;
 pub mod ffi3;
 mod instance;
 mod log;
 pub mod machine;
 pub mod machine3;
+pub mod machine_me;
+pub mod me;
 mod state;
 pub mod structure;
 pub mod vars;
 pub mod xml;
 pub mod xml3;
+pub mod xml_me;
 
 pub use log::{Category, Log, NullLog};
 pub use state::RunState;
@@ -131,6 +136,48 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + 'static {
     /// fmi2Error and the message. The default accepts every state.
     fn check_restored(&self) -> Result<(), String> {
         Ok(())
+    }
+
+    /// FMI 2.0 Model Exchange ([`me`]): the continuous states and event indicators. `None` (the
+    /// default): co-simulation only, fmi2Instantiate refuses fmi2ModelExchange. With `Some`, the
+    /// model implements the `me_*` methods below; the layer calls [`FmuModel::initialize`] in
+    /// Initialization Mode as for co-simulation, then `me_evaluate`.
+    const MODEL_EXCHANGE: Option<me::MeSpec> = None;
+
+    /// The continuous states x in the order of [`me::MeSpec::states`] (`x.len()` is their number).
+    fn me_get_states(&self, _x: &mut [f64]) {}
+
+    /// Take the continuous states x (fmi2SetContinuousStates; finite, checked by the layer). An
+    /// `Err` refuses them (the state is then unchanged).
+    fn me_set_states(&mut self, _x: &[f64]) -> Result<(), ModelError> {
+        Err(ModelError::Error("no Model Exchange".into()))
+    }
+
+    /// Evaluate the model at time `t` for its states and the inputs in `v`: write every output
+    /// and every derivative variable of [`me::MeSpec::states`] (the derivatives the importer's
+    /// solver integrates are read from them).
+    fn me_evaluate(
+        &mut self,
+        _v: &mut Values,
+        _t: f64,
+        _log: &mut dyn Log,
+    ) -> Result<(), ModelError> {
+        Err(ModelError::Error("no Model Exchange".into()))
+    }
+
+    /// The event indicators at time `t` for the states and the values `v` (after `me_evaluate`);
+    /// an event happens where one changes sign.
+    fn me_event_indicators(&self, _v: &Values, _t: f64, _z: &mut [f64]) {}
+
+    /// The event iteration at time `t` (fmi2NewDiscreteStates): update the discrete state (and
+    /// the continuous states, if the event resets them) for the values in `v`.
+    fn me_event_update(
+        &mut self,
+        _v: &mut Values,
+        _t: f64,
+        _log: &mut dyn Log,
+    ) -> Result<me::MeEvent, ModelError> {
+        Ok(me::MeEvent::default())
     }
 }
 

@@ -10,16 +10,22 @@ pub const STEP_FAILED: u32 = 1 << 3;
 pub const TERMINATED: u32 = 1 << 4;
 pub const ERROR: u32 = 1 << 5;
 pub const FATAL: u32 = 1 << 6;
+/// The Model Exchange states (FMI 2.0, section 3.2.3; [`crate::machine_me`]). Event Mode has the
+/// bit of FMI 3.0's Event Mode ([`crate::machine3::EVENT_MODE`]).
+pub const EVENT_MODE: u32 = 1 << 7;
+pub const CONTINUOUS_TIME_MODE: u32 = 1 << 11;
 
-/// The states an FMU state may hold: every state but fatal (fmi2GetFMUstate is allowed in the
-/// error state, so its states must survive a serialization round trip).
-pub const SNAPSHOT_STATES: [u32; 6] = [
+/// The states an FMU state may hold: every state of both interfaces but fatal (fmi2GetFMUstate
+/// is allowed in the error state, so its states must survive a serialization round trip).
+pub const SNAPSHOT_STATES: [u32; 8] = [
     INSTANTIATED,
     INITIALIZATION_MODE,
     STEP_COMPLETE,
     STEP_FAILED,
     TERMINATED,
     ERROR,
+    EVENT_MODE,
+    CONTINUOUS_TIME_MODE,
 ];
 
 pub fn state_name(s: u32) -> &'static str {
@@ -31,24 +37,30 @@ pub fn state_name(s: u32) -> &'static str {
         TERMINATED => "terminated",
         ERROR => "error",
         FATAL => "fatal",
+        EVENT_MODE => "eventMode",
+        CONTINUOUS_TIME_MODE => "continuousTimeMode",
         _ => "unknown",
     }
 }
 
-// Allowed states per function (FMI 2.0 standard, section 4.2.4 state machine of co-simulation).
+// Allowed states per function (FMI 2.0 standard, section 4.2.4 state machine of co-simulation;
+// the functions both interfaces have also carry the Model Exchange states of section 3.2.3, which
+// a co-simulation instance never enters).
+const ME: u32 = EVENT_MODE | CONTINUOUS_TIME_MODE;
 const ANY_LIVE: u32 =
-    INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
+    INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR | ME;
 pub const MASK_SET_DEBUG_LOGGING: u32 = ANY_LIVE;
 pub const MASK_SETUP_EXPERIMENT: u32 = INSTANTIATED;
 pub const MASK_ENTER_INITIALIZATION_MODE: u32 = INSTANTIATED;
 pub const MASK_EXIT_INITIALIZATION_MODE: u32 = INITIALIZATION_MODE;
-pub const MASK_TERMINATE: u32 = STEP_COMPLETE | STEP_FAILED;
+pub const MASK_TERMINATE: u32 = STEP_COMPLETE | STEP_FAILED | ME;
 pub const MASK_RESET: u32 = ANY_LIVE;
-pub const MASK_GET: u32 = INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
-pub const MASK_SET: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE;
+pub const MASK_GET: u32 =
+    INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR | ME;
+pub const MASK_SET: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE | ME;
 pub const MASK_FMU_STATE: u32 = ANY_LIVE;
 pub const MASK_GET_DIRECTIONAL_DERIVATIVE: u32 =
-    INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
+    INITIALIZATION_MODE | STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR | ME;
 pub const MASK_SET_REAL_INPUT_DERIVATIVES: u32 = INSTANTIATED | INITIALIZATION_MODE | STEP_COMPLETE;
 pub const MASK_GET_REAL_OUTPUT_DERIVATIVES: u32 = STEP_COMPLETE | STEP_FAILED | TERMINATED | ERROR;
 pub const MASK_DO_STEP: u32 = STEP_COMPLETE;

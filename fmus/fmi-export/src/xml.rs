@@ -110,6 +110,7 @@ pub(crate) fn cached<M: FmuModel>(version: u8, make: impl FnOnce() -> String) ->
 pub fn problems<M: FmuModel>() -> Vec<String> {
     let mut p = crate::vars::check_table(M::VARIABLES);
     p.extend(crate::structure::problems::<M>());
+    p.extend(crate::xml_me::problems::<M>());
     for d in M::VARIABLES {
         if let Some(u) = d.unit {
             if base_unit(u).is_none() {
@@ -148,14 +149,16 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
     );
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{desc}" author="{author}" version="{ver}" copyright="{copyright}" license="{license}" generationTool="hill_cosim fmi_export {ver}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{desc}" author="{author}" version="{ver}" copyright="{copyright}" license="{license}" generationTool="hill_cosim fmi_export {ver}" variableNamingConvention="structured" numberOfEventIndicators="{nei}">"#,
         id = M::MODEL_IDENTIFIER,
         desc = esc(M::DESCRIPTION),
         ver = env!("CARGO_PKG_VERSION"),
         author = AUTHOR,
         copyright = COPYRIGHT,
         license = LICENSE,
+        nei = crate::xml_me::number_of_event_indicators::<M>(),
     );
+    x.push_str(&crate::xml_me::element::<M>());
     let _ = writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
@@ -211,6 +214,7 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
                 if start {
                     let _ = write!(x, r#" start="{}""#, num(s));
                 }
+                x.push_str(&crate::xml_me::real_attributes::<M>(i));
                 let _ = write!(x, "/>");
             }
             Kind::Integer { start: s, min, max } => {
@@ -240,8 +244,9 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
 
     let _ = writeln!(x, "  <ModelStructure>");
     for (tag, list) in [
-        ("Outputs", crate::structure::outputs::<M>()),
-        ("InitialUnknowns", crate::structure::initial_unknowns::<M>()),
+        ("Outputs", crate::xml_me::outputs::<M>()),
+        ("Derivatives", crate::xml_me::derivatives::<M>()),
+        ("InitialUnknowns", crate::xml_me::initial_unknowns::<M>()),
     ] {
         if list.is_empty() {
             continue;

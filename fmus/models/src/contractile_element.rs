@@ -3,6 +3,7 @@
 //! the CE end held (clamped) until release and then loaded by F_ext.
 
 use crate::finite;
+use fmi_export::me::{MeEvent, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::ce::{Ce, CeInputs, CeParams, SeMode};
 use hill_physics::ode::Tolerance;
@@ -165,6 +166,88 @@ impl FmuModel for ContractileElement {
 
     fn calculate(&mut self, v: &mut Values, _t: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
         self.write_outputs(v)
+    }
+
+    /// Model Exchange: the states l_AE and l_CE with their derivatives v_AE and v_CE (the force
+    /// balance (2) solved, [`Ce::rhs`]); a massless CE end only (`m_load` = 0: the end's velocity
+    /// is then no state). One event indicator: with the spring clamped, the SE extension
+    /// l_CE - l_AE - l_SE0, where the rope goes slack (F_SE = k_SE max(extension, 0)); 1 otherwise.
+    const MODEL_EXCHANGE: Option<MeSpec> = Some(MeSpec {
+        states: &[
+            MeState {
+                state: "l_AE",
+                derivative: "v_AE",
+                nominal: 0.1,
+            },
+            MeState {
+                state: "l_CE",
+                derivative: "v_CE",
+                nominal: 0.1,
+            },
+        ],
+        event_indicators: 1,
+        derivative_inputs: &["activation", "F_ext", "clamped"],
+    });
+
+    fn me_get_states(&self, x: &mut [f64]) {
+        if let [l_ae, l_ce] = x {
+            *l_ae = self.ce.s.l_ae;
+            *l_ce = self.ce.s.l_ce;
+        }
+    }
+
+    fn me_set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        if let [l_ae, l_ce] = x {
+            self.ce.s.l_ae = *l_ae;
+            self.ce.s.l_ce = *l_ce;
+        }
+        Ok(())
+    }
+
+    fn me_evaluate(&mut self, v: &mut Values, _t: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        if self.ce.p.m_load > 0.0 {
+            return Err(ModelError::Error(format!(
+                "m_load = {} kg: Model Exchange supports a massless CE end only (m_load = 0); use co-simulation",
+                self.ce.p.m_load
+            )));
+        }
+        self.write_outputs(v)
+    }
+
+    fn me_event_indicators(&self, v: &Values, _t: f64, z: &mut [f64]) {
+        if let [z] = z {
+            let s = &self.ce.s;
+            *z = if self.ce.p.mode == SeMode::Spring && v.boolean[CLAMPED] {
+                s.l_ce - s.l_ae - self.ce.p.l_se0
+            } else {
+                1.0
+            };
+        }
+    }
+
+    /// A clamp or release (the Boolean input `clamped` changes in Event Mode) and a new F_ext
+    /// act at once, as at the start of a co-simulation step ([`Ce::apply_constraints`]).
+    fn me_event_update(
+        &mut self,
+        v: &mut Values,
+        t: f64,
+        log: &mut dyn Log,
+    ) -> Result<MeEvent, ModelError> {
+        let u = Self::inputs(v);
+        if u.clamped != self.was_clamped {
+            if log.enabled(fmi_export::Category::Events) {
+                let what = if u.clamped { "clamped" } else { "released" };
+                log.event(&format!("CE end {what} at t = {t}"));
+            }
+            self.was_clamped = u.clamped;
+        }
+        let before = [self.ce.s.l_ae.to_bits(), self.ce.s.l_ce.to_bits()];
+        self.ce.apply_constraints(&u);
+        let after = [self.ce.s.l_ae.to_bits(), self.ce.s.l_ce.to_bits()];
+        Ok(MeEvent {
+            states_changed: before != after,
+            ..MeEvent::default()
+        })
     }
 
     fn do_step(

@@ -25,6 +25,7 @@
 //! the default experiment an isometric contraction.
 
 use crate::finite;
+use fmi_export::me::{MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::muscle::{
     self as phys, MuscleError, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleParams,
@@ -92,6 +93,7 @@ fmi_export::variables! {
     INIT_EQUILIBRIUM = boolean("init_equilibrium", Parameter, true, "true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and gamma (gamma_start, or u with gamma_start_is_u); false: l_CE = l_CE_start");
     INTERPOLATE_U = boolean("interpolate_u", Parameter, false, "false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)");
     GAMMA_START_IS_U = boolean("gamma_start_is_u", Parameter, false, "true: gamma starts at the input u at initialization instead of gamma_start (a muscle in equilibrium with its stimulation; the experiments use it)");
+    DER_GAMMA = real("der(gamma)", Local, "1/s", 0.0, "Hatze dgamma/dt = m (u - gamma) for the stimulation as set (the derivative of the Model Exchange state gamma)");
 }
 
 /// The hold of the MTC kinematics from the last communication point `t_ref` at which an input
@@ -335,6 +337,10 @@ impl Muscle {
         v.real[F_SDE] = finite("F_SDE", o.f_sde)?;
         v.real[F_ISOM] = finite("F_isom", o.f_isom)?;
         v.real[L_SEE] = finite("l_SEE", o.l_see)?;
+        if let Some(m) = &self.m {
+            let g = phys::gamma_dot(&m.p, v.real[U], o.gamma);
+            v.real[DER_GAMMA] = finite("der(gamma)", g)?;
+        }
         let events = self.m.as_ref().map_or(0, |m| m.events.total());
         v.integer[NUMERICAL_EVENTS] = i32::try_from(events).unwrap_or(i32::MAX);
         let slack = o.f_see == 0.0;
@@ -457,6 +463,83 @@ impl FmuModel for Muscle {
             log,
         );
         self.write_outputs(v, &o, t, log)
+    }
+
+    /// Model Exchange: the states l_CE and gamma with their derivatives v_CE (the force balance
+    /// F_SEE + F_SDE = F_CE + F_PEE solved, [`phys::evaluate`], as in the co-simulation step) and
+    /// der(gamma) (Hatze, [`phys::gamma_dot`]), for the inputs u, l_MTC, v_MTC as set (`a_MTC`,
+    /// the hold and `interpolate_u` are co-simulation matters). Five event indicators, one per
+    /// branch switch of the right-hand side: the slack tendon l_SEE - l_SEE0 (F_SEE = 0 below),
+    /// the end of the SEE's non-linear part l_SEE - l_nll, the limbs of F_isom (and L_A of
+    /// A_rel) l_CE - l_CE_opt, the PEE slack length l_CE - L_PEE0 l_CE_opt, and v_CE, the switch
+    /// between the concentric and the eccentric Hill relation.
+    const MODEL_EXCHANGE: Option<MeSpec> = Some(MeSpec {
+        states: &[
+            MeState {
+                state: "l_CE",
+                derivative: "v_CE",
+                nominal: 0.1,
+            },
+            MeState {
+                state: "gamma",
+                derivative: "der(gamma)",
+                nominal: 1.0,
+            },
+        ],
+        event_indicators: 5,
+        derivative_inputs: &["u", "l_MTC", "v_MTC"],
+    });
+
+    fn me_get_states(&self, x: &mut [f64]) {
+        if let (Some(m), [l_ce, gamma]) = (&self.m, x) {
+            *l_ce = m.s.l_ce;
+            *gamma = m.s.gamma;
+        }
+    }
+
+    fn me_set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        let m = self
+            .m
+            .as_mut()
+            .ok_or_else(|| ModelError::Error("the muscle is not initialized".into()))?;
+        if let [l_ce, gamma] = x {
+            m.s.l_ce = *l_ce;
+            m.s.gamma = *gamma;
+        }
+        Ok(())
+    }
+
+    /// A state out of its range (l_CE in (0, k l_CE,opt), gamma in [0, 1]) discards the
+    /// evaluation: the importer's solver may retry with a smaller step.
+    fn me_evaluate(&mut self, v: &mut Values, t: f64, log: &mut dyn Log) -> Result<(), ModelError> {
+        let inputs = MuscleInputs {
+            u: v.real[U],
+            l_mtc: v.real[L_MTC],
+            v_mtc: v.real[V_MTC],
+        };
+        let o = self
+            .outputs(&inputs)
+            .map_err(|e| model_error("Model Exchange evaluation", e))?;
+        report_events(
+            &MuscleEvents::default(),
+            &MuscleEvents::default(),
+            o.flag,
+            t,
+            log,
+        );
+        self.write_outputs(v, &o, t, log)
+    }
+
+    fn me_event_indicators(&self, v: &Values, _t: f64, z: &mut [f64]) {
+        let (Some(m), [slack, nll, opt, pee, branch]) = (&self.m, z) else {
+            return;
+        };
+        let l_see = phys::l_see(v.real[L_MTC], m.s.l_ce);
+        *slack = l_see - m.p.l_see0;
+        *nll = l_see - m.p.l_nll();
+        *opt = m.s.l_ce - m.p.l_ce_opt;
+        *pee = m.s.l_ce - m.p.l_pee0();
+        *branch = v.real[V_CE];
     }
 
     /// A restored state's parameters, l_CE and gamma, and the input hold.

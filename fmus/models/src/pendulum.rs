@@ -17,6 +17,7 @@
 //! outputs at the end of that step (with `toppled` = true) can still be read.
 
 use crate::finite;
+use fmi_export::me::{MeEvent, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::pendulum::{Pendulum as Plant, PendulumInputs, PendulumParams, Perturbation};
 use serde::{Deserialize, Serialize};
@@ -55,6 +56,7 @@ fmi_export::variables! {
     PERTURBATION = integer("perturbation", Parameter, 0, 0, 3, "Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)");
     TOPPLED = boolean("toppled", Output, false, "|theta| > topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)").depends(&[]);
     INTERPOLATE_INPUTS = boolean("interpolate_inputs", Parameter, false, "false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)");
+    DER_OMEGA = real("der(omega)", Local, "rad/s2", 0.0, "Angular acceleration theta'' = (m g h_COG sin(theta) + tau + r_moment (F_flexor - F_extensor)) / J for the inputs acting now (the derivative of the Model Exchange state omega)");
 }
 
 /// The FMU's internal state: the plant (theta, omega, latched topple flag, integrator step).
@@ -115,7 +117,11 @@ impl Pendulum {
 
     fn write_outputs(&self, v: &mut Values, t: f64) -> Result<(), ModelError> {
         let o = self.plant.outputs(t);
-        let a = self.plant.p.r_moment * self.plant.beta_ddot(t, &self.inputs_now(v));
+        let u = self.inputs_now(v);
+        let a = self.plant.p.r_moment * self.plant.beta_ddot(t, &u);
+        let p = &self.plant.p;
+        let theta_ddot = p.angular_acceleration(self.plant.s.theta, p.total_torque(&u));
+        v.real[DER_OMEGA] = finite("der(omega)", theta_ddot)?;
         v.real[A_MTC_FLEXOR] = finite("a_MTC_flexor", -a)?;
         v.real[A_MTC_EXTENSOR] = finite("a_MTC_extensor", a)?;
         v.real[THETA] = finite("theta", o.theta)?;
@@ -186,6 +192,81 @@ impl FmuModel for Pendulum {
             ));
         }
         Ok(())
+    }
+
+    /// Model Exchange: the states theta and omega (their derivatives omega and der(omega), the
+    /// equation of motion of section 2.5), and one event indicator, topple_angle - |theta|:
+    /// the topple that ends the simulation at the end of a co-simulation step.
+    const MODEL_EXCHANGE: Option<MeSpec> = Some(MeSpec {
+        states: &[
+            MeState {
+                state: "theta",
+                derivative: "omega",
+                nominal: 1.0,
+            },
+            MeState {
+                state: "omega",
+                derivative: "der(omega)",
+                nominal: 1.0,
+            },
+        ],
+        event_indicators: 1,
+        derivative_inputs: &["tau", "F_flexor", "F_extensor"],
+    });
+
+    fn me_get_states(&self, x: &mut [f64]) {
+        if let [theta, omega] = x {
+            *theta = self.plant.s.theta;
+            *omega = self.plant.s.omega;
+        }
+    }
+
+    fn me_set_states(&mut self, x: &[f64]) -> Result<(), ModelError> {
+        if let [theta, omega] = x {
+            self.plant.s.theta = *theta;
+            self.plant.s.omega = *omega;
+        }
+        Ok(())
+    }
+
+    /// The inputs act as set (the importer's solver sees them as continuous): `interpolate_inputs`
+    /// is a co-simulation matter, so the inputs of the interpolation are the current ones.
+    fn me_evaluate(&mut self, v: &mut Values, t: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        let u = inputs(v);
+        u.validate().map_err(ModelError::Error)?;
+        self.prev = u;
+        self.write_outputs(v, t)
+    }
+
+    fn me_event_indicators(&self, _v: &Values, _t: f64, z: &mut [f64]) {
+        if let [z] = z {
+            *z = self.plant.p.topple_angle - self.plant.s.theta.abs();
+        }
+    }
+
+    /// |theta| at or past topple_angle: `toppled` latches and the simulation ends, as after the
+    /// co-simulation step that passes it.
+    fn me_event_update(
+        &mut self,
+        v: &mut Values,
+        _t: f64,
+        _log: &mut dyn Log,
+    ) -> Result<MeEvent, ModelError> {
+        let p = &self.plant.p;
+        if self.plant.s.toppled || self.plant.s.theta.abs() < p.topple_angle {
+            return Ok(MeEvent::default());
+        }
+        self.plant.s.toppled = true;
+        v.boolean[TOPPLED] = true;
+        Ok(MeEvent {
+            terminate: Some(format!(
+                "the pendulum toppled: theta = {:.4} deg ({} rad) reached topple_angle = {:.4} deg",
+                self.plant.s.theta / DEG,
+                self.plant.s.theta,
+                p.topple_angle / DEG
+            )),
+            ..MeEvent::default()
+        })
     }
 
     fn do_step(

@@ -269,6 +269,22 @@ impl Ce {
         }
     }
 
+    /// The right-hand side of the CE's ODE at state `s` for the inputs `u`: (dl_AE/dt, dl_CE/dt,
+    /// dv_CE/dt), from the force balance (2) solved for v_AE, (A.1)-(A.4), and for a load mass
+    /// its equation of motion. What [`Ce::step`] integrates; an FMU's Model Exchange derivatives.
+    pub fn rhs(&self, s: &CeState, u: &CeInputs) -> [f64; 3] {
+        let mut d = [0.0; 3];
+        self.derivative(&[s.l_ae, s.l_ce, s.v_ce], u, &mut d);
+        d
+    }
+
+    /// Apply the instantaneous constraints of the inputs `u` to the state, as [`Ce::step`] does
+    /// at its start: a clamped end stops, a released massless end on the spring takes the length
+    /// at which the SE carries F_ext.
+    pub fn apply_constraints(&mut self, u: &CeInputs) {
+        self.enforce_constraints(u);
+    }
+
     /// Apply a change of inputs that acts instantly (a release of a massless end sets the SE to
     /// carry F_ext at once; a clamp stops the end).
     fn enforce_constraints(&mut self, u: &CeInputs) {

@@ -287,6 +287,13 @@ pub(crate) unsafe fn deserialize_in<M: FmuModel>(
                 return fmi2Error;
             }
         };
+        if crate::machine_me::foreign_state(inst.me, data.state) {
+            inst.core.error(&format!(
+                "{func}: the serialized state is one of the other interface (state {}).",
+                (k.v.state_name)(data.state)
+            ));
+            return fmi2Error;
+        }
         match target {
             Some(i) => *inst.snapshots[i] = data,
             None => {

@@ -43,9 +43,15 @@ pub unsafe fn instantiate<M: FmuModel>(
             core.error("fmi2Instantiate: the instance name is null or empty.");
             return std::ptr::null_mut();
         }
-        if ty != fmi2CoSimulation {
+        let me = ty == fmi2ModelExchange && M::MODEL_EXCHANGE.is_some();
+        if ty != fmi2CoSimulation && !me {
+            let what = if M::MODEL_EXCHANGE.is_some() {
+                "fmi2ModelExchange (fmuType = 0) and fmi2CoSimulation (fmuType = 1)"
+            } else {
+                "only fmi2CoSimulation (fmuType = 1)"
+            };
             core.error(&format!(
-                "fmi2Instantiate: {} supports only fmi2CoSimulation (fmuType = 1), got fmuType = {ty}.",
+                "fmi2Instantiate: {} supports {what}, got fmuType = {ty}.",
                 M::MODEL_IDENTIFIER
             ));
             return std::ptr::null_mut();
@@ -62,7 +68,8 @@ pub unsafe fn instantiate<M: FmuModel>(
                 return std::ptr::null_mut();
             }
         }
-        let inst = Box::new(Instance::<M>::new(core));
+        let mut inst = Box::new(Instance::<M>::new(core));
+        inst.me = me;
         Box::into_raw(inst) as fmi2Component
     }));
     r.unwrap_or(std::ptr::null_mut())
@@ -197,6 +204,9 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2St
 
 pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
+        if inst.me {
+            return crate::api_me::exit_initialization_mode(inst);
+        }
         let run = &mut inst.run;
         let t0 = run.time;
         match run.model.initialize(&mut run.values, t0, &mut inst.core) {

@@ -12,6 +12,9 @@ use crate::FmuModel;
 
 /// Bring outputs up to date before a get or a step (the FMU computes lazily after sets).
 pub(crate) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2Status {
+    if inst.me {
+        return crate::api_me::refresh(inst, func);
+    }
     let run = &mut inst.run;
     if !run.dirty || run.state & (INITIALIZATION_MODE | STEP_COMPLETE) == 0 {
         return fmi2OK;
@@ -197,12 +200,18 @@ fn settable(d: &VarDef, state: u32) -> Result<(), &'static str> {
     if d.variability == Variability::Constant {
         return Err("is a constant");
     }
-    if state == STEP_COMPLETE {
+    if state & (STEP_COMPLETE | EVENT_MODE) != 0 {
         let ok = d.causality == Causality::Input
             || (d.causality == Causality::Parameter && d.variability == Variability::Tunable);
         if !ok {
             return Err("is a fixed parameter and cannot be set after initialization");
         }
+    }
+    // Model Exchange, Continuous-Time Mode: only continuous inputs (FMI 2.0, section 3.2.3).
+    if state == CONTINUOUS_TIME_MODE
+        && (d.causality != Causality::Input || d.variability != Variability::Continuous)
+    {
+        return Err("is not a continuous input and can only be set in Event Mode");
     }
     Ok(())
 }
