@@ -15,6 +15,21 @@ use object::{Endianness, NameOrOrdinal, Object};
 use std::collections::BTreeSet;
 use std::io::Read;
 
+/// The functions of the FMI 2.0 Model Exchange API (FMI 2.0.x, section 3.2): every binary has
+/// them (the co-simulation-only FMUs refuse fmi2ModelExchange at fmi2Instantiate).
+const FMI2_ME: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
 /// The functions of the FMI 2.0 co-simulation API (FMI 2.0.x, sections 2.1 and 4.2).
 const FMI2_CS: [&str; 34] = [
     "fmi2GetTypesPlatform",
@@ -185,7 +200,12 @@ const FMI3: [&str; 75] = [
 
 /// The functions every binary exports: those of FMI 2.0 and of FMI 3.0.
 fn fmi2() -> BTreeSet<String> {
-    FMI2_CS.iter().chain(&FMI3).map(|s| s.to_string()).collect()
+    FMI2_CS
+        .iter()
+        .chain(&FMI2_ME)
+        .chain(&FMI3)
+        .map(|s| s.to_string())
+        .collect()
 }
 
 /// "GLIBC_2.2.5" as [2, 2, 5]; None for anything else (GLIBC_PRIVATE, other libraries' versions).
@@ -285,6 +305,7 @@ fn win64_exports_exactly_the_fmi2_functions_and_imports_only_windows_dlls() {
 fn darwin64_both_architectures_export_the_fmi2_functions_and_need_only_libsystem() {
     let want: BTreeSet<String> = FMI2_CS
         .iter()
+        .chain(&FMI2_ME)
         .chain(&FMI3)
         .map(|f| format!("_{f}"))
         .collect();
@@ -380,7 +401,8 @@ fn no_binary_imports_an_elementary_function_of_the_c_library() {
 
 /// Every binary under 1 MB (10^6 bytes): the .so, the .dll, and each architecture of the
 /// universal2 .dylib (x86_64 and arm64, each a binary of its own; FMI 3.0 ships them in separate
-/// folders). The universal2 file holds the two, under 1.2 MB. Every .fmu under 3 MB.
+/// folders). The universal2 file holds the two, under 1.3 MB (1.21 MB at most since every binary
+/// also has the FMI 2.0 Model Exchange functions). Every .fmu under 3 MB.
 #[test]
 fn binaries_and_fmus_are_small() {
     for id in fmus() {
@@ -392,7 +414,7 @@ fn binaries_and_fmus_are_small() {
                 platforms += 1;
                 let slices = if name.ends_with(".dylib") {
                     assert!(
-                        bytes.len() < 1_200_000,
+                        bytes.len() < 1_300_000,
                         "{id}.fmu: {name} has {} bytes",
                         bytes.len()
                     );

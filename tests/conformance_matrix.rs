@@ -726,6 +726,11 @@ fn instantiate_refuses_bad_arguments_with_a_message_and_platform_functions_work_
             ),
         ];
         for (what, name, ty, g, text) in cases {
+            // The continuous models offer Model Exchange too (tests/me_conformance.rs).
+            let me = ["contractile_element", "muscle", "pendulum"].contains(&id);
+            if what == "model exchange" && me {
+                continue;
+            }
             let c = inst(name, ty, g, &cb);
             assert!(c.is_null(), "{id}: {what} instantiated");
             let msgs = sink.take();

@@ -396,7 +396,12 @@ fn declared_dependencies_are_the_measured_feedthrough() {
             }
         }
         for (&o, deps) in &d.outputs {
-            let declared: BTreeSet<usize> = deps.keys().copied().collect();
+            // The inputs among the knowns (an FMU with Model Exchange also names its states).
+            let declared: BTreeSet<usize> = deps
+                .keys()
+                .copied()
+                .filter(|k| knowns.contains(k))
+                .collect();
             let got = measured.remove(&o).unwrap_or_default();
             let names = |s: &BTreeSet<usize>| {
                 s.iter()

@@ -353,7 +353,16 @@ impl Fuzz {
                     cb.logger = None;
                     cbp = &cb;
                 }
-                _ => ty = *self.rng.pick(&[fmi2ModelExchange, 2, -1, i32::MAX]),
+                _ => {
+                    // The continuous models accept fmi2ModelExchange (tests/me_conformance.rs).
+                    let me = ["contractile_element", "muscle", "pendulum"].contains(&&*fmu.id);
+                    let bad: &[fmi2Type] = if me {
+                        &[2, -1, i32::MAX]
+                    } else {
+                        &[fmi2ModelExchange, 2, -1, i32::MAX]
+                    };
+                    ty = *self.rng.pick(bad);
+                }
             }
         }
         let logging = *self.rng.pick(&[fmi2True, fmi2False, 7]);

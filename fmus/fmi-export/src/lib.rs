@@ -17,7 +17,11 @@
 //!   free remain), a panic is caught and reported as fmi2Fatal; nothing unwinds into C;
 //! - get/set/free FMU state, and serialization in a versioned, checksummed format holding model
 //!   data only (no pointers); a foreign or truncated blob is rejected with fmi2Error;
-//! - variable communication step sizes, `fmi2Reset`, and the co-simulation status queries.
+//! - variable communication step sizes, `fmi2Reset`, and the co-simulation status queries;
+//! - FMI 2.0 Model Exchange for a model that declares [`FmuModel::MODEL_EXCHANGE`] (its states,
+//!   derivative variables and event indicators, [`me`]): the ME state machine ([`machine_me`]),
+//!   the ME functions ([`api_me`]) and the `<ModelExchange>` parts of the modelDescription
+//!   ([`xml_me`]), in the same binary and modelDescription as co-simulation.
 //!
 //! Modules: [`machine`] (states and per-function masks), `log` (categories, [`Log`], the instance's
 //! logger), `state` (the [`RunState`] an FMU state snapshots, and its serialized form), `instance`,
