@@ -299,8 +299,10 @@ class _Unit:
                              f"instance is run with FMI {version}: give its entry \"fmi_version\": "
                              f"\"{self.md.fmiVersion}\" (or another file)")
         if version == "3.0":
+            # A Float64's unit is on the variable or on its declaredType (where the FMUs put it).
             self.vars = {v.name: _Var(v.name, v.valueReference, TYPES3.get(v.type, "String"), v.causality,
-                                      v.unit) for v in self.md.modelVariables}
+                                      v.unit or (v.declaredType.unit if v.declaredType else None))
+                         for v in self.md.modelVariables}
         else:
             self.vars = {v.name: v for v in self.md.modelVariables}
         self.unzipdir = extract(str(self.path))

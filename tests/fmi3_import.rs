@@ -28,11 +28,9 @@ fn outputs(id: &str) -> Vec<u32> {
         .collect()
 }
 
-/// Ignored: fmi-schema 0.8 (the `fmi` crate's strict parser) refuses our FMI 3.0 XML with
-/// `UnknownField { name: "FmiFloat64", field: "unit" }`, although `unit` is a standard attribute of
-/// `<Float64>`; run with `--ignored` once the crate reads it.
+/// The FMI 3.0 XML gives the Float64 units by `declaredType` (fmi-schema 0.8 refuses `unit` on
+/// `<Float64>` itself), so the crate's strict reader accepts it.
 #[test]
-#[ignore = "fmi-schema 0.8 rejects the standard unit attribute of Float64"]
 fn every_fmi3_fmu_runs_in_the_fmi_crate_like_its_fmi2_twin() {
     let (h, n) = (1e-3, 1000);
     for id in hill_fmus::ids() {

@@ -324,3 +324,21 @@ fn the_ssp_export_refuses_fmi3_instances_by_name() {
         "{msg}"
     );
 }
+
+/// The FMI 3.0 FMUs give a Float64's unit by its `declaredType`; the master reads the same unit
+/// for every variable as from the FMI 2.0 FMU (the unit-mismatch check of a connection uses it).
+#[test]
+fn fmi3_units_come_from_the_declared_types_like_fmi2() {
+    use hill_cosim::master::fmu::FmuInfo;
+    let dir = fmu_dir();
+    for id in hill_fmus::ids() {
+        let two = FmuInfo::open(&dir.join(format!("{id}.fmu"))).unwrap();
+        let three = FmuInfo::open(&dir.join(format!("fmi3/{id}.fmu"))).unwrap();
+        let mut with_unit = 0;
+        for (name, v) in &two.vars {
+            assert_eq!(three.vars[name].unit, v.unit, "{id}.{name}");
+            with_unit += usize::from(v.unit.is_some());
+        }
+        assert!(with_unit > 0, "{id}");
+    }
+}

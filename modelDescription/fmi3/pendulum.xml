@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-81c57c7f2108}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-c8582da12074}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
   <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -13,6 +13,18 @@
     <Unit name="rad"><BaseUnit rad="1"/><DisplayUnit name="deg" factor="57.29577951308232"/></Unit>
     <Unit name="rad/s"><BaseUnit rad="1" s="-1"/><DisplayUnit name="deg/s" factor="57.29577951308232"/></Unit>
   </UnitDefinitions>
+  <TypeDefinitions>
+    <Float64Type name="Force_N" unit="N"/>
+    <Float64Type name="Torque_N.m" unit="N.m"/>
+    <Float64Type name="Mass_kg" unit="kg"/>
+    <Float64Type name="Inertia_kg.m2" unit="kg.m2"/>
+    <Float64Type name="Length_m" unit="m"/>
+    <Float64Type name="Length_m_mm" unit="m" displayUnit="mm"/>
+    <Float64Type name="Velocity_m/s" unit="m/s"/>
+    <Float64Type name="Acceleration_m/s2" unit="m/s2"/>
+    <Float64Type name="Angle_rad_deg" unit="rad" displayUnit="deg"/>
+    <Float64Type name="AngularVelocity_rad/s_deg/s" unit="rad/s" displayUnit="deg/s"/>
+  </TypeDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Events: initialization results, releases, saturations, termination"/>
     <Category name="logStatusWarning" description="Messages of calls that return fmi3Warning"/>
@@ -24,29 +36,29 @@
   <DefaultExperiment startTime="0" stopTime="2" stepSize="0.002"/>
   <ModelVariables>
     <Float64 name="time" valueReference="26" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>
-    <Float64 name="tau" valueReference="0" description="Torque of the direct torque generator on S1 (forward positive), held over the step" causality="input" variability="continuous" unit="N.m" start="0"/>
-    <Float64 name="F_flexor" valueReference="1" description="Flexor muscle force (pulling positive; the muscle model's serial damper can make it slightly negative at a slack tendon); torque +r_moment F_flexor" causality="input" variability="continuous" unit="N" start="0"/>
-    <Float64 name="F_extensor" valueReference="2" description="Extensor muscle force (pulling positive, see F_flexor); torque -r_moment F_extensor (restores a forward lean)" causality="input" variability="continuous" unit="N" start="0"/>
-    <Float64 name="theta" valueReference="3" description="Absolute angle of S1 from the vertical (forward positive)" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
-    <Float64 name="omega" valueReference="4" description="Angular velocity d theta/dt of S1" causality="output" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s"/>
-    <Float64 name="alpha" valueReference="5" description="Foot rotation alpha(t) of the prescribed perturbation" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
-    <Float64 name="beta" valueReference="6" description="beta = theta - alpha: lean of S1 relative to the foot (the feedback signal of Fig. 4)" causality="output" variability="continuous" initial="calculated" unit="rad" displayUnit="deg"/>
-    <Float64 name="beta_dot" valueReference="7" description="d beta/dt = omega - d alpha/dt" causality="output" variability="continuous" initial="calculated" unit="rad/s" displayUnit="deg/s"/>
-    <Float64 name="l_MTC_flexor" valueReference="8" description="Flexor muscle-tendon length l_MTC0 - r_moment beta" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
-    <Float64 name="v_MTC_flexor" valueReference="9" description="Flexor lengthening velocity -r_moment beta_dot" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="l_MTC_extensor" valueReference="10" description="Extensor muscle-tendon length l_MTC0 + r_moment beta" causality="output" variability="continuous" initial="calculated" unit="m" displayUnit="mm"/>
-    <Float64 name="v_MTC_extensor" valueReference="11" description="Extensor lengthening velocity r_moment beta_dot" causality="output" variability="continuous" initial="calculated" unit="m/s"/>
-    <Float64 name="m" valueReference="12" description="Mass of S1 (section 2.5)" causality="parameter" variability="fixed" initial="exact" unit="kg" min="0" start="50"/>
-    <Float64 name="J" valueReference="13" description="Moment of inertia of S1 about the hinge (section 2.5)" causality="parameter" variability="fixed" initial="exact" unit="kg.m2" min="0" start="45.125"/>
-    <Float64 name="h_COG" valueReference="14" description="Hinge to centre of gravity of S1 (section 2.5)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0" start="0.95"/>
-    <Float64 name="g" valueReference="15" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact" unit="m/s2" min="0" start="9.81"/>
-    <Float64 name="alpha_amplitude" valueReference="16" description="Amplitude A of the foot perturbation (paper: 1 deg)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0.017453292519943295"/>
-    <Float64 name="r_moment" valueReference="17" description="Moment arm of both muscles about the hinge (not in the paper)" causality="parameter" variability="fixed" initial="exact" unit="m" min="0" start="0.05"/>
-    <Float64 name="l_MTC0" valueReference="18" description="Muscle-tendon length of both muscles at beta = 0 (not in the paper)" causality="parameter" variability="fixed" initial="exact" unit="m" displayUnit="mm" min="0" start="0.33"/>
-    <Float64 name="theta_start" valueReference="19" description="theta at the start time (omega starts at 0); default 1 deg, so the default experiment shows the fall and the topple (the experiments set 0)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="-3.141592653589793" max="3.141592653589793" start="0.017453292519943295"/>
-    <Float64 name="topple_angle" valueReference="20" description="|theta| beyond which S1 has toppled and the simulation ends (max 2 pi: never for a free swing)" causality="parameter" variability="fixed" initial="exact" unit="rad" displayUnit="deg" min="0" max="6.283185307179586" start="0.5235987755982988"/>
-    <Float64 name="a_MTC_flexor" valueReference="21" description="Flexor MTC acceleration -r_moment beta'' now, for the forces acting now (with interpolate_inputs: those set before the last step; otherwise the inputs as set); connect to the muscle's a_MTC for a second-order hold of l_MTC" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
-    <Float64 name="a_MTC_extensor" valueReference="22" description="Extensor MTC acceleration r_moment beta'' now (see a_MTC_flexor)" causality="output" variability="continuous" initial="calculated" unit="m/s2"/>
+    <Float64 name="tau" valueReference="0" description="Torque of the direct torque generator on S1 (forward positive), held over the step" causality="input" variability="continuous" declaredType="Torque_N.m" start="0"/>
+    <Float64 name="F_flexor" valueReference="1" description="Flexor muscle force (pulling positive; the muscle model's serial damper can make it slightly negative at a slack tendon); torque +r_moment F_flexor" causality="input" variability="continuous" declaredType="Force_N" start="0"/>
+    <Float64 name="F_extensor" valueReference="2" description="Extensor muscle force (pulling positive, see F_flexor); torque -r_moment F_extensor (restores a forward lean)" causality="input" variability="continuous" declaredType="Force_N" start="0"/>
+    <Float64 name="theta" valueReference="3" description="Absolute angle of S1 from the vertical (forward positive)" causality="output" variability="continuous" initial="calculated" declaredType="Angle_rad_deg"/>
+    <Float64 name="omega" valueReference="4" description="Angular velocity d theta/dt of S1" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity_rad/s_deg/s"/>
+    <Float64 name="alpha" valueReference="5" description="Foot rotation alpha(t) of the prescribed perturbation" causality="output" variability="continuous" initial="calculated" declaredType="Angle_rad_deg"/>
+    <Float64 name="beta" valueReference="6" description="beta = theta - alpha: lean of S1 relative to the foot (the feedback signal of Fig. 4)" causality="output" variability="continuous" initial="calculated" declaredType="Angle_rad_deg"/>
+    <Float64 name="beta_dot" valueReference="7" description="d beta/dt = omega - d alpha/dt" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity_rad/s_deg/s"/>
+    <Float64 name="l_MTC_flexor" valueReference="8" description="Flexor muscle-tendon length l_MTC0 - r_moment beta" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm"/>
+    <Float64 name="v_MTC_flexor" valueReference="9" description="Flexor lengthening velocity -r_moment beta_dot" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s"/>
+    <Float64 name="l_MTC_extensor" valueReference="10" description="Extensor muscle-tendon length l_MTC0 + r_moment beta" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm"/>
+    <Float64 name="v_MTC_extensor" valueReference="11" description="Extensor lengthening velocity r_moment beta_dot" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s"/>
+    <Float64 name="m" valueReference="12" description="Mass of S1 (section 2.5)" causality="parameter" variability="fixed" initial="exact" declaredType="Mass_kg" min="0" start="50"/>
+    <Float64 name="J" valueReference="13" description="Moment of inertia of S1 about the hinge (section 2.5)" causality="parameter" variability="fixed" initial="exact" declaredType="Inertia_kg.m2" min="0" start="45.125"/>
+    <Float64 name="h_COG" valueReference="14" description="Hinge to centre of gravity of S1 (section 2.5)" causality="parameter" variability="fixed" initial="exact" declaredType="Length_m" min="0" start="0.95"/>
+    <Float64 name="g" valueReference="15" description="Gravitational acceleration" causality="parameter" variability="fixed" initial="exact" declaredType="Acceleration_m/s2" min="0" start="9.81"/>
+    <Float64 name="alpha_amplitude" valueReference="16" description="Amplitude A of the foot perturbation (paper: 1 deg)" causality="parameter" variability="fixed" initial="exact" declaredType="Angle_rad_deg" min="-3.141592653589793" max="3.141592653589793" start="0.017453292519943295"/>
+    <Float64 name="r_moment" valueReference="17" description="Moment arm of both muscles about the hinge (not in the paper)" causality="parameter" variability="fixed" initial="exact" declaredType="Length_m" min="0" start="0.05"/>
+    <Float64 name="l_MTC0" valueReference="18" description="Muscle-tendon length of both muscles at beta = 0 (not in the paper)" causality="parameter" variability="fixed" initial="exact" declaredType="Length_m_mm" min="0" start="0.33"/>
+    <Float64 name="theta_start" valueReference="19" description="theta at the start time (omega starts at 0); default 1 deg, so the default experiment shows the fall and the topple (the experiments set 0)" causality="parameter" variability="fixed" initial="exact" declaredType="Angle_rad_deg" min="-3.141592653589793" max="3.141592653589793" start="0.017453292519943295"/>
+    <Float64 name="topple_angle" valueReference="20" description="|theta| beyond which S1 has toppled and the simulation ends (max 2 pi: never for a free swing)" causality="parameter" variability="fixed" initial="exact" declaredType="Angle_rad_deg" min="0" max="6.283185307179586" start="0.5235987755982988"/>
+    <Float64 name="a_MTC_flexor" valueReference="21" description="Flexor MTC acceleration -r_moment beta'' now, for the forces acting now (with interpolate_inputs: those set before the last step; otherwise the inputs as set); connect to the muscle's a_MTC for a second-order hold of l_MTC" causality="output" variability="continuous" initial="calculated" declaredType="Acceleration_m/s2"/>
+    <Float64 name="a_MTC_extensor" valueReference="22" description="Extensor MTC acceleration r_moment beta'' now (see a_MTC_flexor)" causality="output" variability="continuous" initial="calculated" declaredType="Acceleration_m/s2"/>
     <Int32 name="perturbation" valueReference="23" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
     <Boolean name="toppled" valueReference="24" description="|theta| &gt; topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)" causality="output" variability="discrete" initial="calculated"/>
     <Boolean name="interpolate_inputs" valueReference="25" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact" start="false"/>

@@ -1,7 +1,7 @@
 //! FMI 3.0 co-simulation import: the archive unpacked into a temporary folder, the binary loaded
-//! through the `fmi-sys` crate's bindings (the `fmi` crate's own FMI 3.0 importer parses the
-//! modelDescription with a schema that rejects the standard `unit` attribute of `<Float64>`, and
-//! its FMU-state functions are compiled out), and one instance: initialization, get / set of
+//! through the `fmi-sys` crate's bindings (the `fmi` crate 0.8's own FMI 3.0 importer reads our
+//! FMUs, `tests/fmi3_import.rs`, but its FMU-state functions are compiled out), and one
+//! instance: initialization, get / set of
 //! Float64, Int32 and Boolean, fmi3DoStep, FMU states, terminate. The variable table comes from
 //! [`super::fmu::FmuInfo`], which reads both versions' modelDescription.xml.
 

@@ -155,7 +155,7 @@ impl FmuInfo {
         let vars = match root.children().find(|n| n.has_tag_name("ModelVariables")) {
             Some(mv) => match version {
                 FmiVersion::V2 => vars2(mv, path)?,
-                FmiVersion::V3 => vars3(mv, path)?,
+                FmiVersion::V3 => vars3(mv, &type_units(root), path)?,
             },
             None => HashMap::new(),
         };
@@ -213,10 +213,29 @@ fn vars2(mv: roxmltree::Node, path: &Path) -> Result<HashMap<String, VarInfo>> {
     Ok(vars)
 }
 
+/// The units of an FMI 3.0 `<TypeDefinitions>`: type name to its `unit` attribute.
+fn type_units(root: roxmltree::Node) -> HashMap<String, String> {
+    root.children()
+        .filter(|n| n.has_tag_name("TypeDefinitions"))
+        .flat_map(|td| td.children().filter(|n| n.is_element()))
+        .filter_map(|t| {
+            Some((
+                t.attribute("name")?.to_string(),
+                t.attribute("unit")?.to_string(),
+            ))
+        })
+        .collect()
+}
+
 /// The variables of an FMI 3.0 `<ModelVariables>`: one element per variable named by its type.
 /// Float64, Int32 and Boolean are the types the master moves (as FMI 2.0's Real, Integer and
-/// Boolean); the others are listed as [`VarType::String`], which the master refuses by name.
-fn vars3(mv: roxmltree::Node, path: &Path) -> Result<HashMap<String, VarInfo>> {
+/// Boolean); the others are listed as [`VarType::String`], which the master refuses by name. A
+/// variable's unit is its own `unit` attribute, else that of its `declaredType` (`type_units`).
+fn vars3(
+    mv: roxmltree::Node,
+    type_units: &HashMap<String, String>,
+    path: &Path,
+) -> Result<HashMap<String, VarInfo>> {
     let mut vars = HashMap::new();
     for v in mv.children().filter(|n| n.is_element()) {
         let name = v.attribute("name").unwrap_or_default().to_string();
@@ -240,7 +259,11 @@ fn vars3(mv: roxmltree::Node, path: &Path) -> Result<HashMap<String, VarInfo>> {
                 ty,
                 causality: v.attribute("causality").unwrap_or("local").to_string(),
                 variability: variability.to_string(),
-                unit: v.attribute("unit").map(str::to_string),
+                unit: v.attribute("unit").map(str::to_string).or_else(|| {
+                    v.attribute("declaredType")
+                        .and_then(|t| type_units.get(t))
+                        .cloned()
+                }),
             },
         );
     }

@@ -125,3 +125,23 @@ def test_both_masters_write_the_same_fmi3_files(tmp_path):
     assert any("ENDED_EARLY" in n for n in names)
     for n in names:
         assert (rs / n).read_bytes() == (py / n).read_bytes(), n
+
+
+def test_fmi3_units_come_from_the_declared_types_like_fmi2():
+    """The FMI 3.0 XML gives a Float64's unit by its declaredType; the master's variables carry the
+    same units as with the FMI 2.0 FMU (the connection unit check uses them)."""
+    fmu = ROOT / "target" / "fmu"
+    for path in sorted(fmu.glob("*.fmu")):
+        two = cosim._Unit("a", path, [], "2.0")
+        try:
+            three = cosim._Unit("b", fmu / "fmi3" / path.name, [], "3.0")
+        except Exception:
+            two.close()
+            raise
+        try:
+            assert {n: v.unit for n, v in two.vars.items()} == \
+                {n: v.unit for n, v in three.vars.items() if n != "time"}, path.name
+            assert any(v.unit for v in three.vars.values()), path.name
+        finally:
+            two.close()
+            three.close()

@@ -162,7 +162,7 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
         M::MODEL_IDENTIFIER
     );
 
-    x.push_str(&common_elements::<M>());
+    x.push_str(&common_elements::<M>(""));
 
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, d) in M::VARIABLES.iter().enumerate() {
@@ -263,8 +263,10 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
 }
 
 /// The elements both versions' modelDescriptions have in the same form: UnitDefinitions,
-/// LogCategories and DefaultExperiment (indented by two spaces, each line ending in a newline).
-pub(crate) fn common_elements<M: FmuModel>() -> String {
+/// LogCategories and DefaultExperiment (indented by two spaces, each line ending in a newline),
+/// with `type_definitions` (a complete `<TypeDefinitions>` element or empty) between the
+/// UnitDefinitions and the LogCategories, where both versions' schemas place it.
+pub(crate) fn common_elements<M: FmuModel>(type_definitions: &str) -> String {
     let mut x = String::new();
     let mut units: Vec<(&str, Option<&str>)> = Vec::new();
     for d in M::VARIABLES {
@@ -292,6 +294,7 @@ pub(crate) fn common_elements<M: FmuModel>() -> String {
         }
         let _ = writeln!(x, "  </UnitDefinitions>");
     }
+    x.push_str(type_definitions);
 
     let _ = writeln!(x, "  <LogCategories>");
     for c in Category::ALL {

@@ -5,6 +5,13 @@
 //! UnitDefinitions, LogCategories and DefaultExperiment. Real is written as `Float64`, Integer
 //! as `Int32`.
 //!
+//! A Float64 variable's `unit` and `displayUnit` are given by its `declaredType`: one
+//! `<Float64Type>` per distinct (unit, displayUnit) pair in `<TypeDefinitions>`, named
+//! `<quantity>_<unit>` (`Force_N`, `Length_m`) with `_<displayUnit>` appended when there is one
+//! (`Length_m_mm`) ([`type_name`]). FMI 3.0 allows the unit on either the variable or its type;
+//! the type is the form the `fmi` crate's strict schema reader (fmi-schema 0.8) accepts, which
+//! refuses `unit`/`displayUnit` on `<Float64>` itself.
+//!
 //! The instantiationToken is made like the FMI 2.0 GUID: [`FmuModel::GUID_PREFIX`], the
 //! fingerprint of this XML with an empty token, and `}` ([`token`]). It differs from the FMI 2.0
 //! GUID, so a state serialized through one version's API is refused by the other's.
@@ -58,6 +65,76 @@ fn variability(v: Variability) -> &'static str {
     }
 }
 
+/// The physical quantity of a unit of the variable tables, by dimension (the first part of a
+/// type's name); `None` for a unit not listed (the type is then named after the unit alone).
+fn quantity(unit: &str) -> Option<&'static str> {
+    Some(match unit {
+        "1" => "Dimensionless",
+        "1/s" => "Rate",
+        "m" => "Length",
+        "m/s" => "Velocity",
+        "m/s2" => "Acceleration",
+        "s" => "Time",
+        "N" => "Force",
+        "N/m" => "Stiffness",
+        "N.s/m" => "Damping",
+        "N.m" => "Torque",
+        "N.m/rad" => "RotationalStiffness",
+        "kg" => "Mass",
+        "kg.m2" => "Inertia",
+        "rad" => "Angle",
+        "rad/s" => "AngularVelocity",
+        "rad/s2" => "AngularAcceleration",
+        "rad.s" => "AngleTime",
+        "mol/l" => "Concentration",
+        "l/mol" => "InverseConcentration",
+        _ => return None,
+    })
+}
+
+/// The name of the `<Float64Type>` of a (unit, displayUnit) pair: `<quantity>_<unit>`, then
+/// `_<displayUnit>` if there is one (`Length_m_mm`); a unit without a listed quantity gives
+/// `Unit_<unit>`. Distinct pairs give distinct names.
+fn type_name(unit: &str, display_unit: Option<&str>) -> String {
+    let mut name = format!("{}_{unit}", quantity(unit).unwrap_or("Unit"));
+    if let Some(du) = display_unit {
+        name.push('_');
+        name.push_str(du);
+    }
+    name
+}
+
+/// `<TypeDefinitions>` with one `<Float64Type>` per distinct (unit, displayUnit) pair of the
+/// table's Real variables, sorted by unit then display unit; empty if no variable has a unit.
+fn type_definitions<M: FmuModel>() -> String {
+    let mut pairs: Vec<(&str, Option<&str>)> = M::VARIABLES
+        .iter()
+        .filter(|d| matches!(d.kind, Kind::Real { .. }))
+        .filter_map(|d| d.unit.map(|u| (u, d.display_unit)))
+        .collect();
+    pairs.sort_unstable();
+    pairs.dedup();
+    let mut x = String::new();
+    if pairs.is_empty() {
+        return x;
+    }
+    let _ = writeln!(x, "  <TypeDefinitions>");
+    for (u, du) in pairs {
+        let _ = write!(
+            x,
+            r#"    <Float64Type name="{}" unit="{}""#,
+            esc(&type_name(u, du)),
+            esc(u)
+        );
+        if let Some(du) = du {
+            let _ = write!(x, r#" displayUnit="{}""#, esc(du));
+        }
+        let _ = writeln!(x, "/>");
+    }
+    let _ = writeln!(x, "  </TypeDefinitions>");
+    x
+}
+
 fn with_token<M: FmuModel>(token: &str) -> String {
     let mut x = String::new();
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
@@ -82,7 +159,9 @@ fn with_token<M: FmuModel>(token: &str) -> String {
         M::MODEL_IDENTIFIER
     );
     // The log categories' descriptions name the statuses as FMI 3.0 does.
-    x.push_str(&common_elements::<M>().replace("return fmi2", "return fmi3"));
+    x.push_str(
+        &common_elements::<M>(&type_definitions::<M>()).replace("return fmi2", "return fmi3"),
+    );
 
     let _ = writeln!(x, "  <ModelVariables>");
     let _ = writeln!(
@@ -112,10 +191,8 @@ fn with_token<M: FmuModel>(token: &str) -> String {
         match d.kind {
             Kind::Real { start: s, min, max } => {
                 if let Some(u) = d.unit {
-                    let _ = write!(x, r#" unit="{}""#, esc(u));
-                }
-                if let Some(du) = d.display_unit {
-                    let _ = write!(x, r#" displayUnit="{}""#, esc(du));
+                    let ty = type_name(u, d.display_unit);
+                    let _ = write!(x, r#" declaredType="{}""#, esc(&ty));
                 }
                 if let Some(m) = min {
                     let _ = write!(x, r#" min="{}""#, num(m));
