@@ -51,7 +51,7 @@ fn physics_run(f_ext: f64, seed: u64, counts: f64, t_end: f64, every: usize) -> 
     };
     let u = RigInputs { q: 1.0, f_ext };
     let mut rig = Rig::new(p, 0.0, &u).unwrap();
-    let tol = Tolerance::default();
+    let tol = hill_physics::rig::TOLERANCE;
     let n = (t_end / 1e-3).round() as usize;
     let mut trace = Vec::new();
     for k in 0..n {

@@ -12,7 +12,6 @@ use crate::output::{write_atomic, Csv};
 use crate::plot::{self, Panel, Series, COLORS};
 use anyhow::{anyhow, Result};
 use hill_physics::ce::hill_velocity;
-use hill_physics::ode::Tolerance;
 use hill_physics::rig::{quick_release, Rig, RigInputs, RigParams};
 use std::fmt::Write;
 use std::path::Path;
@@ -114,7 +113,7 @@ fn trial_forked(
     let err = |e: String| anyhow!("E3 trial F_ext = {f} N, rep {rep}: {e}");
     let u = RigInputs { q: 1.0, f_ext: f };
     let n = (T_EVAL / p.dt_sample).round() as u64;
-    let tol = Tolerance::default();
+    let tol = hill_physics::rig::TOLERANCE;
     let run = |rig: &mut Rig, from: u64| -> Result<()> {
         for _ in from..n {
             rig.step(&u, p.dt_sample, &tol)

@@ -16,7 +16,6 @@
 use crate::finite;
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::ce::AePdeLaw;
-use hill_physics::ode::Tolerance;
 use hill_physics::rig::{Rig, RigInputs, RigParams, Variation};
 use serde::{Deserialize, Serialize};
 
@@ -262,7 +261,7 @@ impl FmuModel for MotorDiscRig {
         }
         let u = inputs(v);
         self.rig
-            .step(&u, h, &Tolerance::default())
+            .step(&u, h, &hill_physics::rig::TOLERANCE)
             .map_err(|e| ModelError::Error(format!("integration of the rig failed: {e}")))?;
         self.report(log);
         self.write_outputs(v)?;

@@ -261,13 +261,15 @@ fn step_controller<const N: usize, const REUSE: bool>(
                     k0_valid = false;
                 }
             }
-            let fac = if norm == 0.0 {
-                5.0
-            } else {
-                (0.9 * libm::pow(norm, -0.2)).clamp(0.2, 5.0)
-            };
-            h = h_try * fac;
+            // The next substep's size; after the last substep of the call it is not used (the
+            // loop ends and `h_guess` keeps the last full substep), so it is not computed.
             if !last {
+                let fac = if norm == 0.0 {
+                    5.0
+                } else {
+                    (0.9 * libm::pow(norm, -0.2)).clamp(0.2, 5.0)
+                };
+                h = h_try * fac;
                 *h_guess = h;
             }
         } else {

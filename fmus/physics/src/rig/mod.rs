@@ -34,9 +34,15 @@
 //! Values the paper does not give are fields of [`RigParams`] with the documented defaults of
 //! [`RigParams::default_hardware`].
 //!
-//! Modules: [`params`] (the parameters and the trial-to-trial variation); this module holds the
+//! Integration: between two samples the plant is solved exactly where it is linear ([`exact`]:
+//! the friction saturated, the rope taut), else with error-controlled Dormand-Prince substeps at
+//! [`TOLERANCE`].
+//!
+//! Modules: [`params`] (the parameters and the trial-to-trial variation), [`exact`] (the exact
+//! step of the linear regimes); this module holds the
 //! rig itself, its plant and its sampled controller.
 
+pub mod exact;
 pub mod params;
 
 pub use params::{RigParams, SplitMix64, TrialDraw, Variation};
@@ -100,6 +106,9 @@ pub struct Rig {
     /// Number of samples at which a torque was limited, since the start.
     pub saturated_samples: u64,
     h_last: f64,
+    /// The matrices of the exact step ([`exact`]): derived from the parameters, not state.
+    #[serde(skip)]
+    exact: exact::Cache,
 }
 
 /// Time tolerance for coinciding instants (s, relative to max(1, |t|)).
@@ -145,6 +154,7 @@ impl Rig {
             hist_y2: Vec::new(),
             saturated_samples: 0,
             h_last: f64::INFINITY,
+            exact: exact::Cache::default(),
         };
         if same_time(p.t_qr, t0) {
             rig.release(u);
@@ -334,19 +344,50 @@ impl Rig {
         if t1 <= self.t {
             return Ok(());
         }
-        let mut y = self.y;
+        // Where the plant is linear over the interval its exact solution ([`exact`]); else the
+        // error-controlled substeps.
+        let mut cache = std::mem::take(&mut self.exact);
+        let exact = cache.step(self, u, t1 - self.t);
+        self.exact = cache;
+        if let Some(y) = exact {
+            self.y = y;
+            self.t = t1;
+            if self.released && self.massless_end() {
+                self.enforce_massless(u);
+            }
+            return Ok(());
+        }
         let mut h = if self.h_last.is_finite() {
             self.h_last
         } else {
             t1 - self.t
         };
+        // The hardware rig integrates the displacements from the start of the interval, so that
+        // the error control holds the positions to atol + rtol |displacement| rather than to
+        // rtol |y| (0.4 m: 4e-11 m at rtol 1e-10), far below the encoder's count of 1.6e-5 m;
+        // the ideal rig, without encoders, integrates the positions themselves.
+        let base = if self.p.ideal {
+            [0.0; 4]
+        } else {
+            [self.y[0], 0.0, self.y[2], 0.0]
+        };
+        let mut y = [
+            self.y[0] - base[0],
+            self.y[1],
+            self.y[2] - base[2],
+            self.y[3],
+        ];
         {
             // The right-hand side reads the rig (held command, draw, release state) but does not
             // change it: a pure function of y, so the integrator may reuse its evaluations.
             let this = &*self;
-            let mut f = |_t: f64, y: &[f64; 4], d: &mut [f64; 4]| this.derivative(y, u, d);
+            let mut f = |_t: f64, d_y: &[f64; 4], d: &mut [f64; 4]| {
+                let y = [base[0] + d_y[0], d_y[1], base[2] + d_y[2], d_y[3]];
+                this.derivative(&y, u, d)
+            };
             ode::integrate_adaptive_pure(&mut f, self.t, t1, &mut y, tol, &mut h)?;
         }
+        let y = [base[0] + y[0], y[1], base[2] + y[2], y[3]];
         self.h_last = h;
         self.y = y;
         self.t = t1;
@@ -444,6 +485,19 @@ impl Rig {
     }
 }
 
+/// The integration tolerance of the rig's error-controlled substeps (where the exact step of
+/// [`exact`] does not apply: the disc slower than 20 mm/s or the rope near slack), used by
+/// [`quick_release`], E3 and the `motor_disc_rig` FMU. The encoders quantize the positions to
+/// 1.6e-5 m and the controller acts on the counts, so a count that flips with the integration error
+/// changes a trial: at rtol 1e-10 (with the positions from the start of each sample) three of E3's
+/// scatter variants print other digits than a run at rtol 1e-13, at rtol 1e-11 none does (nor at
+/// 1e-12).
+pub const TOLERANCE: Tolerance = Tolerance {
+    rtol: 1e-11,
+    atol: 1e-13,
+    max_steps: 100_000,
+};
+
 /// One trial of the quick-release protocol of section 2.3 on the rig (physics only): activation
 /// `q` from t = 0, the end held until `p.t_qr`, then loaded by `f_ext`; stepped at the 1-ms sample
 /// rate up to `t_eval`. Returns the last sample (the rig's F_CE(t_eval), v_CE(t_eval)) and the
@@ -457,7 +511,7 @@ pub fn quick_release(
     let u = RigInputs { q, f_ext };
     let mut rig = Rig::new(p, 0.0, &u)?;
     let n = (t_eval / p.dt_sample).round() as u64;
-    let tol = Tolerance::default();
+    let tol = TOLERANCE;
     for _ in 0..n {
         rig.step(&u, p.dt_sample, &tol)
             .map_err(|e| format!("rig integration failed: {e}"))?;
