@@ -97,9 +97,11 @@ pub(super) fn call_costs(root: &Path, fmu_dir: &Path, reps: usize) -> Result<Str
             f64::NAN
         } else {
             time_n(&mut || {
-                // Alternate the first input by one ulp so that every set is a change.
+                // Alternate the first input by one ulp so that every set is a change (towards
+                // zero, so that an input at the top of its range, such as u = 1, stays in it).
                 vals[0] = if vals[0] == in_vals[0] {
-                    f64::from_bits(in_vals[0].to_bits() + 1)
+                    let bits = in_vals[0].to_bits();
+                    f64::from_bits(if in_vals[0] > 0.0 { bits - 1 } else { bits + 1 })
                 } else {
                     in_vals[0]
                 };

@@ -138,10 +138,19 @@ pub fn judge(cals: &[(Calibration, bool)], e5: &Decided) -> Result<Vec<Choice>> 
                 }
             }
         }
+        // The muscle loops' linear verdicts are those computed above.
+        let known = MODES
+            .iter()
+            .enumerate()
+            .filter_map(|(m, (_, mname, _))| {
+                let k = lin_jobs.iter().position(|&j| j == (c, m))?;
+                Some((Actuator::Muscles, *mname, lins[k]))
+            })
+            .collect();
         out.push(Choice {
             cal,
             literal,
-            decided: e5_verdict::decide(&cal, delay, &runs)?,
+            decided: e5_verdict::decide_with(&cal, delay, &runs, known)?,
         });
     }
     Ok(out)

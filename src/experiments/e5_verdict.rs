@@ -214,7 +214,18 @@ pub fn decide(
     delay: f64,
     runs: &[(Actuator, &'static str, &'static str, Option<Classified>)],
 ) -> Result<Decided> {
-    let mut lin: Vec<(Actuator, &str, Linear)> = Vec::new();
+    decide_with(cal, delay, runs, Vec::new())
+}
+
+/// [`decide`] with the linear verdicts `known` of some (actuator, mode) already computed (at the
+/// same calibration and delay).
+pub fn decide_with(
+    cal: &Calibration,
+    delay: f64,
+    runs: &[(Actuator, &'static str, &'static str, Option<Classified>)],
+    known: Vec<(Actuator, &str, Linear)>,
+) -> Result<Decided> {
+    let mut lin = known;
     let mut cases = Vec::new();
     for &(a, m, p, sim) in runs {
         let l = match lin.iter().find(|x| x.0 == a && x.1 == m) {

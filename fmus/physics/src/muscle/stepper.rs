@@ -150,6 +150,19 @@ pub fn evaluate(p: &ValidParams, l_ce: f64, gamma: f64, l_mtc: f64, v_mtc: f64) 
     let q = q_hatze(p, gamma, l_ce);
     let lf = LengthForces::new(p, l_ce, l_mtc);
     let sol = solve_v_ce(p, l_ce, q, &lf, v_mtc);
+    evaluate_from(p, l_ce, gamma, v_mtc, q, &lf, &sol)
+}
+
+/// The rest of [`evaluate`] from its activation, length forces and v_CE solution.
+fn evaluate_from(
+    p: &ValidParams,
+    l_ce: f64,
+    gamma: f64,
+    v_mtc: f64,
+    q: f64,
+    lf: &LengthForces,
+    sol: &super::v_ce::VceSolution,
+) -> MuscleOutputs {
     let hill = match sol.branch {
         Branch::Concentric => hill_concentric(p, l_ce, q, lf.f_isom),
         Branch::Eccentric => hill_eccentric(p, l_ce, q, lf.f_isom),
@@ -173,6 +186,20 @@ pub fn evaluate(p: &ValidParams, l_ce: f64, gamma: f64, l_mtc: f64, v_mtc: f64) 
     }
 }
 
+/// The last right-hand-side evaluation of a step: its arguments (bits of l_CE, gamma, l_MTC,
+/// v_MTC) and its activation, length forces and v_CE solution. When the step's last stage was
+/// evaluated at the step's end (the Dormand-Prince FSAL point: the new state and the kinematics at
+/// t + h), [`Muscle::outputs`] at the end takes these instead of evaluating them again, bit for bit
+/// the same numbers. Derived data, not state: not serialized, and two memos compare equal.
+#[derive(Debug, Clone, Copy, Default)]
+struct Memo(Option<([u64; 4], f64, LengthForces, super::v_ce::VceSolution)>);
+
+impl PartialEq for Memo {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
 /// The muscle-tendon unit with its state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Muscle {
@@ -185,6 +212,8 @@ pub struct Muscle {
     pub events: MuscleEvents,
     /// Last accepted substep of the integrator (0 = none yet).
     h_last: f64,
+    #[serde(skip)]
+    memo: Memo,
 }
 
 impl Muscle {
@@ -201,6 +230,7 @@ impl Muscle {
             tol: Tolerance::default(),
             events: MuscleEvents::default(),
             h_last: 0.0,
+            memo: Memo::default(),
         };
         m.check_state(&m.s)?;
         Ok(m)
@@ -296,6 +326,7 @@ impl Muscle {
         let mut failure: Option<MuscleError> = None;
         let mut y = [self.s.l_ce, self.s.gamma];
         let mut h_last = if self.h_last > 0.0 { self.h_last } else { h };
+        let mut last = Memo::default();
         let result = {
             let mut f = |t: f64, y: &[f64; 2], d: &mut [f64; 2]| {
                 let s = MuscleState {
@@ -311,6 +342,20 @@ impl Muscle {
                 let k = inputs.advanced_accel(t, a_mtc);
                 let lf = LengthForces::new(&p, s.l_ce, k.l_mtc);
                 let sol = solve_v_ce(&p, s.l_ce, q, &lf, k.v_mtc);
+                // Only a stage at the step's end can be the FSAL point the outputs need.
+                if t == h {
+                    last = Memo(Some((
+                        [
+                            s.l_ce.to_bits(),
+                            s.gamma.to_bits(),
+                            k.l_mtc.to_bits(),
+                            k.v_mtc.to_bits(),
+                        ],
+                        q,
+                        lf,
+                        sol,
+                    )));
+                }
                 events.record(sol.flag);
                 d[0] = sol.v_ce;
                 d[1] = gamma_dot(&p, u_start + (inputs.u - u_start) * (t / h), s.gamma);
@@ -328,6 +373,7 @@ impl Muscle {
         self.s = s;
         self.events = events;
         self.h_last = h_last;
+        self.memo = last;
         Ok(())
     }
 
@@ -335,6 +381,25 @@ impl Muscle {
     /// used; pass the kinematics valid now, e.g. `inputs.advanced(h)` after a step). Finite for
     /// valid inputs and state; see [`Muscle::checked_outputs`].
     pub fn outputs(&self, inputs: &MuscleInputs) -> MuscleOutputs {
+        if let Memo(Some((key, q, lf, sol))) = &self.memo {
+            let now = [
+                self.s.l_ce.to_bits(),
+                self.s.gamma.to_bits(),
+                inputs.l_mtc.to_bits(),
+                inputs.v_mtc.to_bits(),
+            ];
+            if *key == now {
+                return evaluate_from(
+                    &self.p,
+                    self.s.l_ce,
+                    self.s.gamma,
+                    inputs.v_mtc,
+                    *q,
+                    lf,
+                    sol,
+                );
+            }
+        }
         evaluate(
             &self.p,
             self.s.l_ce,
@@ -401,4 +466,41 @@ fn check_state(p: &ValidParams, s: &MuscleState) -> Result<(), MuscleError> {
         });
     }
     Ok(())
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)] // a failed unwrap is a failed test
+mod memo_tests {
+    use super::*;
+
+    /// After a 1 ms step the outputs at the step's end come from the step's last stage, equal bit
+    /// for bit to a fresh evaluation; other kinematics evaluate afresh.
+    #[test]
+    fn outputs_after_a_step_reuse_its_last_stage_bit_for_bit() {
+        let mut m = Muscle::equilibrium(MuscleParams::default(), 0.3, 0.33).unwrap();
+        let mut hits = 0;
+        for k in 0..200 {
+            let t = k as f64 * 1e-3;
+            let i = MuscleInputs {
+                u: 0.3 + 0.2 * (10.0 * t).sin(),
+                l_mtc: 0.33 + 0.01 * (3.0 * t).sin(),
+                v_mtc: 0.03 * (3.0 * t).cos(),
+            };
+            m.step_accel(i, i.u, -0.09 * (3.0 * t).sin(), 1e-3).unwrap();
+            let end = i.advanced_accel(1e-3, -0.09 * (3.0 * t).sin());
+            let fresh = evaluate(&m.p, m.s.l_ce, m.s.gamma, end.l_mtc, end.v_mtc);
+            hits +=
+                usize::from(matches!(m.memo.0, Some((key, ..)) if key[2] == end.l_mtc.to_bits()));
+            let o = m.outputs(&end);
+            assert_eq!(format!("{o:?}"), format!("{fresh:?}"));
+            let other = MuscleInputs {
+                l_mtc: end.l_mtc + 1e-6,
+                ..end
+            };
+            let o = m.outputs(&other);
+            let fresh = evaluate(&m.p, m.s.l_ce, m.s.gamma, other.l_mtc, other.v_mtc);
+            assert_eq!(format!("{o:?}"), format!("{fresh:?}"));
+        }
+        assert!(hits > 150, "{hits}");
+    }
 }
