@@ -7,7 +7,6 @@
 mod common;
 
 use fmi::fmi2::instance::{CoSimulation, Common};
-use hill_physics::ode::Tolerance;
 use hill_physics::rig::{Rig, RigInputs, RigParams};
 
 const OUT: [&str; 8] = ["y1", "y2", "l_AE", "l_CE", "v_CE", "F_CE", "F_cmd", "T_PDE"];
