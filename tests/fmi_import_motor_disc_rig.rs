@@ -7,7 +7,6 @@
 mod common;
 
 use fmi::fmi2::instance::{CoSimulation, Common};
-use hill_physics::ode::Tolerance;
 use hill_physics::rig::{Rig, RigInputs, RigParams};
 
 const OUT: [&str; 8] = ["y1", "y2", "l_AE", "l_CE", "v_CE", "F_CE", "F_cmd", "T_PDE"];
@@ -51,7 +50,7 @@ fn physics_run(f_ext: f64, seed: u64, counts: f64, t_end: f64, every: usize) -> 
     };
     let u = RigInputs { q: 1.0, f_ext };
     let mut rig = Rig::new(p, 0.0, &u).unwrap();
-    let tol = Tolerance::default();
+    let tol = hill_physics::rig::TOLERANCE;
     let n = (t_end / 1e-3).round() as usize;
     let mut trace = Vec::new();
     for k in 0..n {
