@@ -319,6 +319,29 @@ impl Muscle {
         Ok(o)
     }
 
+    /// The outputs for `inputs` written to `v`, their numerical events logged (`context` names
+    /// the caller in an error: co-simulation's inputs or the Model Exchange evaluation).
+    fn evaluate(
+        &mut self,
+        v: &mut Values,
+        inputs: &MuscleInputs,
+        context: &str,
+        t: f64,
+        log: &mut dyn Log,
+    ) -> Result<(), ModelError> {
+        let o = self
+            .outputs(inputs)
+            .map_err(|e| model_error(context, e))?;
+        report_events(
+            &MuscleEvents::default(),
+            &MuscleEvents::default(),
+            o.flag,
+            t,
+            log,
+        );
+        self.write_outputs(v, &o, t, log)
+    }
+
     fn write_outputs(
         &mut self,
         v: &mut Values,
@@ -452,17 +475,7 @@ impl FmuModel for Muscle {
         self.hold
             .update(v.real[L_MTC], v.real[V_MTC], v.real[A_MTC], t);
         let inputs = self.inputs_at(v, t);
-        let o = self
-            .outputs(&inputs)
-            .map_err(|e| model_error("inputs", e))?;
-        report_events(
-            &MuscleEvents::default(),
-            &MuscleEvents::default(),
-            o.flag,
-            t,
-            log,
-        );
-        self.write_outputs(v, &o, t, log)
+        self.evaluate(v, &inputs, "inputs", t, log)
     }
 
     /// Model Exchange: the states l_CE and gamma with their derivatives v_CE (the force balance
@@ -517,17 +530,7 @@ impl FmuModel for Muscle {
             l_mtc: v.real[L_MTC],
             v_mtc: v.real[V_MTC],
         };
-        let o = self
-            .outputs(&inputs)
-            .map_err(|e| model_error("Model Exchange evaluation", e))?;
-        report_events(
-            &MuscleEvents::default(),
-            &MuscleEvents::default(),
-            o.flag,
-            t,
-            log,
-        );
-        self.write_outputs(v, &o, t, log)
+        self.evaluate(v, &inputs, "Model Exchange evaluation", t, log)
     }
 
     fn me_event_indicators(&self, v: &Values, _t: f64, z: &mut [f64]) {
