@@ -70,16 +70,7 @@ pub const TAB10: [RGBColor; 10] = [
 ];
 
 fn range(p: &Plot) -> ((f64, f64), (f64, f64)) {
-    let mut x = (f64::INFINITY, f64::NEG_INFINITY);
-    let mut y = (f64::INFINITY, f64::NEG_INFINITY);
-    for t in &p.traces {
-        for &(a, b) in &t.xy {
-            if a.is_finite() && b.is_finite() {
-                x = (x.0.min(a), x.1.max(a));
-                y = (y.0.min(b), y.1.max(b));
-            }
-        }
-    }
+    let (x, y) = crate::plot::extent(p.traces.iter().map(|t| t.xy.as_slice()));
     let pad = |r: (f64, f64)| {
         if !r.0.is_finite() {
             return (0.0, 1.0);

@@ -59,17 +59,25 @@ pub const COLORS: [RGBColor; 6] = [
     RGBColor(90, 90, 90),
 ];
 
-fn bounds(p: &Panel) -> ((f64, f64), (f64, f64)) {
+/// The smallest and largest finite x and y over the points of `lines` ((+inf, -inf) when none).
+pub(crate) fn extent<'a>(
+    lines: impl IntoIterator<Item = &'a [(f64, f64)]>,
+) -> ((f64, f64), (f64, f64)) {
     let mut x = (f64::INFINITY, f64::NEG_INFINITY);
     let mut y = (f64::INFINITY, f64::NEG_INFINITY);
-    for s in &p.series {
-        for &(a, b) in &s.xy {
+    for xy in lines {
+        for &(a, b) in xy {
             if a.is_finite() && b.is_finite() {
                 x = (x.0.min(a), x.1.max(a));
                 y = (y.0.min(b), y.1.max(b));
             }
         }
     }
+    (x, y)
+}
+
+fn bounds(p: &Panel) -> ((f64, f64), (f64, f64)) {
+    let (x, y) = extent(p.series.iter().map(|s| s.xy.as_slice()));
     let pad = |r: (f64, f64)| {
         if !r.0.is_finite() {
             return (0.0, 1.0);
