@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-0e9dbd239c5c}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-14baeb0d937d}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
@@ -38,8 +39,8 @@
     <Float64 name="l_MTC" valueReference="1" description="Muscle-tendon unit length; between communication points it moves with v_MTC (first-order hold)" causality="input" variability="continuous" declaredType="Length_m_mm" min="0" start="0.34"/>
     <Float64 name="v_MTC" valueReference="2" description="Muscle-tendon unit velocity dl_MTC/dt (negative = shortening)" causality="input" variability="continuous" declaredType="Velocity_m/s" start="0"/>
     <Float64 name="F_MTC" valueReference="3" description="MTC force F_MTC = F_SEE + F_SDE" causality="output" variability="continuous" initial="calculated" declaredType="Force_N"/>
-    <Float64 name="l_CE" valueReference="4" description="Contractile element length (state)" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm"/>
-    <Float64 name="v_CE" valueReference="5" description="CE velocity from the force balance F_SEE + F_SDE = F_CE + F_PEE (negative = shortening)" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s"/>
+    <Float64 name="l_CE" valueReference="4" description="Contractile element length (state)" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm" nominal="0.1"/>
+    <Float64 name="v_CE" valueReference="5" description="CE velocity from the force balance F_SEE + F_SDE = F_CE + F_PEE (negative = shortening)" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s" derivative="4"/>
     <Float64 name="q" valueReference="6" description="Activation q = (q0 + (rho gamma)^nu) / (1 + (rho gamma)^nu) (Hatze)" causality="output" variability="continuous" initial="calculated" declaredType="Dimensionless_1"/>
     <Float64 name="gamma" valueReference="7" description="Hatze activation state (normalised Ca2+ concentration, state)" causality="output" variability="continuous" initial="calculated" declaredType="Dimensionless_1"/>
     <Float64 name="F_SEE" valueReference="8" description="Serial elastic element (tendon) force" causality="output" variability="continuous" initial="calculated" declaredType="Force_N"/>
@@ -82,21 +83,28 @@
     <Boolean name="init_equilibrium" valueReference="45" description="true: the initial l_CE is calculated from the static equilibrium F_SEE = q F_max F_isom + F_PEE at the initial l_MTC and gamma (gamma_start, or u with gamma_start_is_u); false: l_CE = l_CE_start" causality="parameter" variability="fixed" initial="exact" start="true"/>
     <Boolean name="interpolate_u" valueReference="46" description="false: u held over each step; true: u set before a step is its value at the end of the step and moves linearly from the previous step's value (for a Gauss-Seidel master that steps the controller first)" causality="parameter" variability="fixed" initial="exact" start="false"/>
     <Boolean name="gamma_start_is_u" valueReference="47" description="true: gamma starts at the input u at initialization instead of gamma_start (a muscle in equilibrium with its stimulation; the experiments use it)" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <Float64 name="der(gamma)" valueReference="48" description="Hatze dgamma/dt = m (u - gamma) for the stimulation as set (the derivative of the Model Exchange state gamma)" causality="local" variability="continuous" initial="calculated" declaredType="Rate_1/s"/>
+    <Float64 name="der(gamma)" valueReference="48" description="Hatze dgamma/dt = m (u - gamma) for the stimulation as set (the derivative of the Model Exchange state gamma)" causality="local" variability="continuous" initial="calculated" declaredType="Rate_1/s" derivative="7"/>
+    <Float64 name="z_slack" valueReference="50" description="Event indicator l_SEE - l_SEE0: the slack tendon (F_SEE = 0 below)" causality="local" variability="continuous"/>
+    <Float64 name="z_nll" valueReference="51" description="Event indicator l_SEE - l_nll: the end of the SEE's non-linear part" causality="local" variability="continuous"/>
+    <Float64 name="z_opt" valueReference="52" description="Event indicator l_CE - l_CE_opt: the limbs of F_isom (and L_A of A_rel)" causality="local" variability="continuous"/>
+    <Float64 name="z_pee" valueReference="53" description="Event indicator l_CE - L_PEE0 l_CE_opt: the PEE slack length" causality="local" variability="continuous"/>
+    <Float64 name="z_v_CE" valueReference="54" description="Event indicator v_CE: the switch between the concentric and the eccentric Hill relation" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3" dependencies="1 2" dependenciesKind="dependent dependent"/>
-    <Output valueReference="4" dependencies="" dependenciesKind=""/>
-    <Output valueReference="5" dependencies="1 2" dependenciesKind="dependent dependent"/>
-    <Output valueReference="6" dependencies="" dependenciesKind=""/>
-    <Output valueReference="7" dependencies="" dependenciesKind=""/>
-    <Output valueReference="8" dependencies="1" dependenciesKind="dependent"/>
-    <Output valueReference="9" dependencies="" dependenciesKind=""/>
-    <Output valueReference="10" dependencies="1 2" dependenciesKind="dependent dependent"/>
-    <Output valueReference="11" dependencies="1 2" dependenciesKind="dependent dependent"/>
-    <Output valueReference="12" dependencies="" dependenciesKind=""/>
-    <Output valueReference="13" dependencies="1" dependenciesKind="dependent"/>
-    <Output valueReference="44" dependencies="" dependenciesKind=""/>
+    <Output valueReference="3" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="4" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="5" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="6" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="7" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="8" dependencies="1 4 7" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="9" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="10" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="11" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="12" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="13" dependencies="1 4 7" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="44" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <ContinuousStateDerivative valueReference="5" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="48" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="3" dependencies="0 1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="4" dependencies="0 1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="5" dependencies="0 1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
@@ -109,5 +117,11 @@
     <InitialUnknown valueReference="12" dependencies="0 1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="13" dependencies="0 1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="44" dependencies="0 1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <InitialUnknown valueReference="48" dependencies="0 1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="50" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="51" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="52" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="53" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="54" dependencies="0 1 2 4 7" dependenciesKind="dependent dependent dependent dependent dependent"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-0de42fc727aa}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-a2653922e9b3}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -42,7 +43,7 @@
     <Float64 name="F_flexor" valueReference="1" description="Flexor muscle force (pulling positive; the muscle model's serial damper can make it slightly negative at a slack tendon); torque +r_moment F_flexor" causality="input" variability="continuous" declaredType="Force_N" start="0"/>
     <Float64 name="F_extensor" valueReference="2" description="Extensor muscle force (pulling positive, see F_flexor); torque -r_moment F_extensor (restores a forward lean)" causality="input" variability="continuous" declaredType="Force_N" start="0"/>
     <Float64 name="theta" valueReference="3" description="Absolute angle of S1 from the vertical (forward positive)" causality="output" variability="continuous" initial="calculated" declaredType="Angle_rad_deg"/>
-    <Float64 name="omega" valueReference="4" description="Angular velocity d theta/dt of S1" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity_rad/s_deg/s"/>
+    <Float64 name="omega" valueReference="4" description="Angular velocity d theta/dt of S1" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity_rad/s_deg/s" derivative="3"/>
     <Float64 name="alpha" valueReference="5" description="Foot rotation alpha(t) of the prescribed perturbation" causality="output" variability="continuous" initial="calculated" declaredType="Angle_rad_deg"/>
     <Float64 name="beta" valueReference="6" description="beta = theta - alpha: lean of S1 relative to the foot (the feedback signal of Fig. 4)" causality="output" variability="continuous" initial="calculated" declaredType="Angle_rad_deg"/>
     <Float64 name="beta_dot" valueReference="7" description="d beta/dt = omega - d alpha/dt" causality="output" variability="continuous" initial="calculated" declaredType="AngularVelocity_rad/s_deg/s"/>
@@ -64,21 +65,24 @@
     <Int32 name="perturbation" valueReference="23" description="Foot perturbation alpha(t): 0 none, 1 ramp A min(t, 1), 2 A sin(2 pi t), 3 A sin(0.2 pi t)" causality="parameter" variability="fixed" initial="exact" min="0" max="3" start="0"/>
     <Boolean name="toppled" valueReference="24" description="|theta| &gt; topple_angle (latched); the step that sets it ends the simulation (FMI 2.0: fmi2Discard and fmi2Terminated; FMI 3.0: terminateSimulation)" causality="output" variability="discrete" initial="calculated"/>
     <Boolean name="interpolate_inputs" valueReference="25" description="false: inputs held over each step (zero-order hold); true: the inputs set before a step are taken as the values at its end and the torque moves linearly from the previous step's values (for a Gauss-Seidel master that steps the actuators first)" causality="parameter" variability="fixed" initial="exact" start="false"/>
-    <Float64 name="der(omega)" valueReference="26" description="Angular acceleration theta'' = (m g h_COG sin(theta) + tau + r_moment (F_flexor - F_extensor)) / J for the inputs acting now (the derivative of the Model Exchange state omega)" causality="local" variability="continuous" initial="calculated" declaredType="AngularAcceleration_rad/s2"/>
+    <Float64 name="der(omega)" valueReference="26" description="Angular acceleration theta'' = (m g h_COG sin(theta) + tau + r_moment (F_flexor - F_extensor)) / J for the inputs acting now (the derivative of the Model Exchange state omega)" causality="local" variability="continuous" initial="calculated" declaredType="AngularAcceleration_rad/s2" derivative="4"/>
+    <Float64 name="z_topple" valueReference="28" description="Event indicator topple_angle - |theta|: negative once S1 has toppled" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3" dependencies="" dependenciesKind=""/>
-    <Output valueReference="4" dependencies="" dependenciesKind=""/>
-    <Output valueReference="5" dependencies="" dependenciesKind=""/>
-    <Output valueReference="6" dependencies="" dependenciesKind=""/>
-    <Output valueReference="7" dependencies="" dependenciesKind=""/>
-    <Output valueReference="8" dependencies="" dependenciesKind=""/>
-    <Output valueReference="9" dependencies="" dependenciesKind=""/>
-    <Output valueReference="10" dependencies="" dependenciesKind=""/>
-    <Output valueReference="11" dependencies="" dependenciesKind=""/>
-    <Output valueReference="21" dependencies="0 1 2" dependenciesKind="fixed fixed fixed"/>
-    <Output valueReference="22" dependencies="0 1 2" dependenciesKind="fixed fixed fixed"/>
-    <Output valueReference="24" dependencies="" dependenciesKind=""/>
+    <Output valueReference="3" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="4" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="5" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="6" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="7" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="8" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="9" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="10" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="11" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <Output valueReference="21" dependencies="0 1 2 3 4" dependenciesKind="fixed fixed fixed dependent dependent"/>
+    <Output valueReference="22" dependencies="0 1 2 3 4" dependenciesKind="fixed fixed fixed dependent dependent"/>
+    <Output valueReference="24" dependencies="3 4" dependenciesKind="dependent dependent"/>
+    <ContinuousStateDerivative valueReference="4" dependencies="0 1 2 3 4" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="26" dependencies="0 1 2 3 4" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="3" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="4" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="5" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
@@ -91,5 +95,7 @@
     <InitialUnknown valueReference="21" dependencies="0 1 2 12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="22" dependencies="0 1 2 12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="24" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <InitialUnknown valueReference="26" dependencies="0 1 2 12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="28" dependencies="0 1 2 3 4" dependenciesKind="dependent dependent dependent dependent dependent"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -4,8 +4,8 @@
 //! 3.0 FMU of a model ship the same binary.
 
 /// Emit all FMI 3.0 functions of a cdylib for the model type `$m` (mandatory ones of every
-/// interface type; those of Model Exchange, Scheduled Execution, Event Mode and clocks answer
-/// fmi3Error).
+/// interface type; those of Scheduled Execution and clocks answer fmi3Error, those of Model
+/// Exchange work for a model with [`crate::FmuModel::MODEL_EXCHANGE`]).
 #[macro_export]
 macro_rules! export_fmu3 {
     ($m:ty) => {
@@ -34,22 +34,26 @@ macro_rules! export_fmu3 {
             $crate::__fmi3_none!(fmi3GetUInt64, fmi3SetUInt64, fmi3UInt64, "UInt64");
             $crate::__fmi3_none!(fmi3GetString, fmi3SetString, fmi3String, "String");
 
-            // Functions of no state this FMU's instances reach (Model Exchange, Scheduled
-            // Execution, Event Mode): illegal call sequence, whatever the arguments.
+            // Functions of no state this FMU's instances reach (Scheduled Execution, clocks):
+            // illegal call sequence, whatever the arguments.
             $crate::__fmi3_other! {
                 fmi3EvaluateDiscreteStates();
-                fmi3UpdateDiscreteStates(a1: *mut bool, a2: *mut bool, a3: *mut bool, a4: *mut bool, a5: *mut bool, a6: *mut f64);
-                fmi3EnterContinuousTimeMode();
-                fmi3CompletedIntegratorStep(a1: fmi3Boolean, a2: *mut bool, a3: *mut bool);
-                fmi3SetTime(a1: f64);
-                fmi3SetContinuousStates(a1: *const f64, a2: usize);
-                fmi3GetContinuousStateDerivatives(a1: *mut f64, a2: usize);
-                fmi3GetEventIndicators(a1: *mut f64, a2: usize);
-                fmi3GetContinuousStates(a1: *mut f64, a2: usize);
-                fmi3GetNominalsOfContinuousStates(a1: *mut f64, a2: usize);
-                fmi3GetNumberOfEventIndicators(a1: *mut usize);
-                fmi3GetNumberOfContinuousStates(a1: *mut usize);
                 fmi3ActivateModelPartition(a1: fmi3ValueReference, a2: f64);
+            }
+
+            // Model Exchange (illegal call sequences on a co-simulation instance).
+            $crate::__fmi3_me! {
+                fmi3EnterContinuousTimeMode => enter_continuous_time_mode();
+                fmi3UpdateDiscreteStates => update_discrete_states(a1: *mut bool, a2: *mut bool, a3: *mut bool, a4: *mut bool, a5: *mut bool, a6: *mut f64);
+                fmi3CompletedIntegratorStep => completed_integrator_step(a1: fmi3Boolean, a2: *mut bool, a3: *mut bool);
+                fmi3SetTime => set_time(a1: f64);
+                fmi3SetContinuousStates => set_continuous_states(a1: *const f64, a2: usize);
+                fmi3GetContinuousStateDerivatives => get_continuous_state_derivatives(a1: *mut f64, a2: usize);
+                fmi3GetEventIndicators => get_event_indicators(a1: *mut f64, a2: usize);
+                fmi3GetContinuousStates => get_continuous_states(a1: *mut f64, a2: usize);
+                fmi3GetNominalsOfContinuousStates => get_nominals_of_continuous_states(a1: *mut f64, a2: usize);
+                fmi3GetNumberOfEventIndicators => get_number_of_event_indicators(a1: *mut usize);
+                fmi3GetNumberOfContinuousStates => get_number_of_continuous_states(a1: *mut usize);
             }
 
             // Functions this FMU does not provide, in the states the standard allows them.
@@ -82,11 +86,11 @@ macro_rules! export_fmu3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
-                name: fmi3String, _token: fmi3String, _res: fmi3String, _visible: fmi3Boolean,
+                name: fmi3String, token: fmi3String, res: fmi3String, visible: fmi3Boolean,
                 logging: fmi3Boolean, env: fmi3InstanceEnvironment, log: fmi3LogMessageCallback,
             ) -> I {
                 // SAFETY: see above.
-                unsafe { a::instantiate_other::<M>("fmi3InstantiateModelExchange", name, logging, env, log) }
+                unsafe { a::instantiate_model_exchange::<M>(name, token, res, visible, logging, env, log) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
@@ -284,6 +288,20 @@ macro_rules! __fmi3_other {
             let _ = ($($arg,)*);
             // SAFETY: see `export_fmu3!`.
             unsafe { a::other_interface::<M>(c, stringify!($f)) }
+        }
+    )*};
+}
+
+/// [`export_fmu3!`]'s Model Exchange functions: each a call of the layer's function of the
+/// given name in [`crate::api3`].
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_me {
+    ($($f:ident => $inner:ident ( $($arg:ident : $t:ty),* );)*) => {$(
+        #[no_mangle]
+        pub unsafe extern "C" fn $f(c: I, $($arg: $t),*) -> fmi3Status {
+            // SAFETY: see `export_fmu3!`.
+            unsafe { a::$inner::<M>(c, $($arg),*) }
         }
     )*};
 }

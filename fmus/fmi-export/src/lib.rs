@@ -51,6 +51,7 @@ pub mod structure;
 pub mod vars;
 pub mod xml;
 pub mod xml3;
+pub mod xml3_me;
 pub mod xml_me;
 
 pub use log::{Category, Log, NullLog};

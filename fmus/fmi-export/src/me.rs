@@ -14,13 +14,23 @@ pub struct MeState {
     pub nominal: f64,
 }
 
+/// One event indicator: an event happens where its value changes sign.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MeIndicator {
+    /// The name of its Float64 variable in the FMI 3.0 modelDescription (which lists the event
+    /// indicators as variables; FMI 2.0 has only their number).
+    pub name: &'static str,
+    pub description: &'static str,
+}
+
 /// The Model Exchange interface of an FMU.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeSpec {
     /// The continuous states x, in the order of fmi2GetContinuousStates.
     pub states: &'static [MeState],
-    /// numberOfEventIndicators: the length of fmi2GetEventIndicators.
-    pub event_indicators: usize,
+    /// The event indicators, in the order of fmi2GetEventIndicators (numberOfEventIndicators is
+    /// their number). FMI 3.0 names each as a variable ([`crate::xml3_me`]).
+    pub event_indicators: &'static [MeIndicator],
     /// The inputs the derivatives depend on (with every state they are the `<Derivatives>`
     /// dependencies of the ModelStructure; a superset is safe).
     pub derivative_inputs: &'static [&'static str],

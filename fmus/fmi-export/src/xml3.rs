@@ -18,7 +18,8 @@
 //!
 //! The capability flags say what the FMI 3.0 API of [`crate::api3`] does: variable communication
 //! step sizes, FMU states with serialization; no Event Mode, no intermediate update, no early
-//! return, no directional or adjoint derivatives, no output derivatives.
+//! return, no directional or adjoint derivatives, no output derivatives. A model with Model
+//! Exchange also gets `<ModelExchange>` and its ModelStructure elements ([`crate::xml3_me`]).
 
 use crate::vars::{Causality, Kind, Variability};
 use crate::xml::{cached, common_elements, esc, hash48, num, AUTHOR, COPYRIGHT, LICENSE};
@@ -153,6 +154,7 @@ fn with_token<M: FmuModel>(token: &str) -> String {
         copyright = COPYRIGHT,
         license = LICENSE,
     );
+    x.push_str(&crate::xml3_me::element::<M>());
     let _ = writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{}" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
@@ -169,7 +171,7 @@ fn with_token<M: FmuModel>(token: &str) -> String {
         r#"    <Float64 name="time" valueReference="{}" description="Simulation time (the independent variable)" causality="independent" variability="continuous"/>"#,
         time_vr::<M>()
     );
-    for d in M::VARIABLES {
+    for (row, d) in M::VARIABLES.iter().enumerate() {
         let tag = match d.kind {
             Kind::Real { .. } => "Float64",
             Kind::Integer { .. } => "Int32",
@@ -203,6 +205,7 @@ fn with_token<M: FmuModel>(token: &str) -> String {
                 if start {
                     let _ = write!(x, r#" start="{}""#, num(s));
                 }
+                x.push_str(&crate::xml3_me::float64_attributes::<M>(row));
             }
             Kind::Integer { start: s, min, max } => {
                 if let Some(m) = min {
@@ -223,14 +226,14 @@ fn with_token<M: FmuModel>(token: &str) -> String {
         }
         let _ = writeln!(x, "/>");
     }
+    x.push_str(&crate::xml3_me::indicator_variables::<M>());
     let _ = writeln!(x, "  </ModelVariables>");
 
     let _ = writeln!(x, "  <ModelStructure>");
-    let vr = |index: usize| M::VARIABLES.get(index.wrapping_sub(1)).map_or(0, |d| d.vr);
-    for (tag, list) in [
-        ("Output", crate::structure::outputs::<M>()),
-        ("InitialUnknown", crate::structure::initial_unknowns::<M>()),
-    ] {
+    // An unknown's index is its value reference + 1 (the table's rows are the value references;
+    // the event indicators' variables follow `time`).
+    let vr = |index: usize| index.saturating_sub(1);
+    for (tag, list) in crate::xml3_me::model_structure::<M>() {
         for u in &list {
             let _ = write!(x, r#"    <{tag} valueReference="{}""#, vr(u.index));
             if let Some(deps) = &u.dependencies {

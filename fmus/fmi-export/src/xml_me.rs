@@ -25,7 +25,7 @@ fn index_of<M: FmuModel>(name: &str) -> Option<usize> {
 
 /// numberOfEventIndicators.
 pub fn number_of_event_indicators<M: FmuModel>() -> usize {
-    M::MODEL_EXCHANGE.map_or(0, |s| s.event_indicators)
+    M::MODEL_EXCHANGE.map_or(0, |s| s.event_indicators.len())
 }
 
 /// The `<ModelExchange>` element (one line, indented), or "" for a co-simulation-only FMU.
@@ -180,6 +180,14 @@ pub fn problems<M: FmuModel>() -> Vec<String> {
             p.push(format!(
                 "Model Exchange: nominal of {} must be > 0",
                 s.state
+            ));
+        }
+    }
+    for z in spec.event_indicators {
+        if M::VARIABLES.iter().any(|d| d.name == z.name) || z.name == "time" {
+            p.push(format!(
+                "Model Exchange: event indicator {} has the name of a variable",
+                z.name
             ));
         }
     }

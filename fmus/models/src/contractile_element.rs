@@ -3,7 +3,7 @@
 //! the CE end held (clamped) until release and then loaded by F_ext.
 
 use crate::finite;
-use fmi_export::me::{MeEvent, MeSpec, MeState};
+use fmi_export::me::{MeEvent, MeIndicator, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::ce::{Ce, CeInputs, CeParams, SeMode};
 use hill_physics::ode::Tolerance;
@@ -185,7 +185,10 @@ impl FmuModel for ContractileElement {
                 nominal: 0.1,
             },
         ],
-        event_indicators: 1,
+        event_indicators: &[MeIndicator {
+            name: "z_SE",
+            description: "Event indicator: with the spring clamped, the SE extension l_CE - l_AE - l_SE0 (the rope goes slack at 0); 1 otherwise",
+        }],
         derivative_inputs: &["activation", "F_ext", "clamped"],
     });
 

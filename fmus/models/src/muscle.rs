@@ -25,7 +25,7 @@
 //! the default experiment an isometric contraction.
 
 use crate::finite;
-use fmi_export::me::{MeSpec, MeState};
+use fmi_export::me::{MeIndicator, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::muscle::{
     self as phys, MuscleError, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleParams,
@@ -499,7 +499,28 @@ impl FmuModel for Muscle {
                 nominal: 1.0,
             },
         ],
-        event_indicators: 5,
+        event_indicators: &[
+            MeIndicator {
+                name: "z_slack",
+                description: "Event indicator l_SEE - l_SEE0: the slack tendon (F_SEE = 0 below)",
+            },
+            MeIndicator {
+                name: "z_nll",
+                description: "Event indicator l_SEE - l_nll: the end of the SEE's non-linear part",
+            },
+            MeIndicator {
+                name: "z_opt",
+                description: "Event indicator l_CE - l_CE_opt: the limbs of F_isom (and L_A of A_rel)",
+            },
+            MeIndicator {
+                name: "z_pee",
+                description: "Event indicator l_CE - L_PEE0 l_CE_opt: the PEE slack length",
+            },
+            MeIndicator {
+                name: "z_v_CE",
+                description: "Event indicator v_CE: the switch between the concentric and the eccentric Hill relation",
+            },
+        ],
         derivative_inputs: &["u", "l_MTC", "v_MTC"],
     });
 

@@ -17,7 +17,7 @@
 //! outputs at the end of that step (with `toppled` = true) can still be read.
 
 use crate::finite;
-use fmi_export::me::{MeEvent, MeSpec, MeState};
+use fmi_export::me::{MeEvent, MeIndicator, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::pendulum::{Pendulum as Plant, PendulumInputs, PendulumParams, Perturbation};
 use serde::{Deserialize, Serialize};
@@ -210,7 +210,10 @@ impl FmuModel for Pendulum {
                 nominal: 1.0,
             },
         ],
-        event_indicators: 1,
+        event_indicators: &[MeIndicator {
+            name: "z_topple",
+            description: "Event indicator topple_angle - |theta|: negative once S1 has toppled",
+        }],
         derivative_inputs: &["tau", "F_flexor", "F_extensor"],
     });
 

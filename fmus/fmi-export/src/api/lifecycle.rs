@@ -205,7 +205,7 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2St
 pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
         if inst.me {
-            return crate::api_me::exit_initialization_mode(inst);
+            return crate::api_me::exit_initialization_mode(inst, "fmi2ExitInitializationMode");
         }
         let run = &mut inst.run;
         let t0 = run.time;

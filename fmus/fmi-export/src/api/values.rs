@@ -35,7 +35,9 @@ pub(crate) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2St
 }
 
 /// Shared body of the getters of both FMI versions: resolve each value reference of type `ty`
-/// and write its value (`read` gets the variable's position in its type's vector).
+/// and write its value (`read` gets the variable's position in its type's vector). With
+/// `v.has_time`, a Real value reference after the table's is first offered to `extra` (FMI
+/// 3.0's `time` and event indicators, [`crate::api3::get_float64`]).
 ///
 /// # Safety
 /// `vr` and `out` are null or arrays of `n` elements, `c` as for [`with`].
@@ -49,7 +51,7 @@ pub(crate) unsafe fn get_in<M: FmuModel, T: Copy>(
     n: usize,
     out: *mut T,
     read: impl Fn(&Instance<M>, usize) -> T,
-    time: impl Fn(&Instance<M>) -> T,
+    extra: impl Fn(&Instance<M>, u32) -> Option<T>,
 ) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
         if n == 0 {
@@ -68,9 +70,11 @@ pub(crate) unsafe fn get_in<M: FmuModel, T: Copy>(
             return s;
         }
         for (&r, o) in vr.iter().zip(out.iter_mut()) {
-            if v.has_time && ty == Ty::Real && r as usize == M::VARIABLES.len() {
-                o.write(time(inst));
-                continue;
+            if v.has_time && ty == Ty::Real && r as usize >= M::VARIABLES.len() {
+                if let Some(x) = extra(inst, r) {
+                    o.write(x);
+                    continue;
+                }
             }
             match lookup(M::VARIABLES, r, ty, v.type_name) {
                 Ok(d) => {
@@ -102,8 +106,8 @@ unsafe fn get<M: FmuModel, T: Copy>(
     read: impl Fn(&Instance<M>, usize) -> T,
 ) -> fmi2Status {
     // SAFETY: the arguments are passed on under this function's contract.
-    let time = |inst: &Instance<M>| read(inst, 0);
-    unsafe { get_in::<M, T>(&V2, MASK_GET, c, func, ty, vr, n, out, &read, time) }
+    let none = |_: &Instance<M>, _| None;
+    unsafe { get_in::<M, T>(&V2, MASK_GET, c, func, ty, vr, n, out, &read, none) }
 }
 
 pub unsafe fn get_real<M: FmuModel>(

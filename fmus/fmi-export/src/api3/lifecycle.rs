@@ -16,7 +16,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// The logging part of an instance to be, and its name, or `None` when the name is empty (the
 /// error is logged).
-fn core(
+pub(super) fn core(
     func: &str,
     name: fmi3String,
     env: fmi3InstanceEnvironment,
@@ -57,17 +57,9 @@ pub unsafe fn instantiate_co_simulation<M: FmuModel>(
         let Some(mut core) = core(func, name, env, log, logging_on) else {
             return std::ptr::null_mut();
         };
-        let own = crate::xml3::token::<M>();
         // SAFETY: `token` is null or a NUL-terminated string, as FMI 3.0 requires of it.
-        match unsafe { c_str(token) } {
-            Some(g) if g == own => {}
-            g => {
-                core.error(&format!(
-                    "{func}: wrong instantiationToken {:?}, expected \"{own}\".",
-                    g.unwrap_or("(null)"),
-                ));
-                return std::ptr::null_mut();
-            }
+        if !unsafe { check_token::<M>(&mut core, func, token) } {
+            return std::ptr::null_mut();
         }
         if event_mode_used != fmi3False {
             core.error(&format!(
@@ -89,8 +81,31 @@ pub unsafe fn instantiate_co_simulation<M: FmuModel>(
     r.unwrap_or(std::ptr::null_mut())
 }
 
-/// fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution: this FMU implements
-/// Co-Simulation only; the error goes to the importer's logger and no instance is made.
+/// Whether `token` is the FMU's instantiationToken; if not, the error is logged.
+///
+/// # Safety
+/// `token` is null or a NUL-terminated string.
+pub(super) unsafe fn check_token<M: FmuModel>(
+    core: &mut Core,
+    func: &str,
+    token: fmi3String,
+) -> bool {
+    let own = crate::xml3::token::<M>();
+    // SAFETY: `token` is null or a NUL-terminated string, as FMI 3.0 requires of it.
+    match unsafe { c_str(token) } {
+        Some(g) if g == own => true,
+        g => {
+            core.error(&format!(
+                "{func}: wrong instantiationToken {:?}, expected \"{own}\".",
+                g.unwrap_or("(null)"),
+            ));
+            false
+        }
+    }
+}
+
+/// fmi3InstantiateScheduledExecution, and fmi3InstantiateModelExchange of an FMU without Model
+/// Exchange: the error goes to the importer's logger and no instance is made.
 pub unsafe fn instantiate_other<M: FmuModel>(
     func: &str,
     name: fmi3String,
@@ -101,8 +116,13 @@ pub unsafe fn instantiate_other<M: FmuModel>(
     let _ = catch_unwind(AssertUnwindSafe(|| {
         if let Some(mut core) = core(func, name, env, log, logging_on) {
             core.error(&format!(
-                "{func}: not supported ({} implements Co-Simulation only).",
-                M::MODEL_IDENTIFIER
+                "{func}: not supported ({} implements {}).",
+                M::MODEL_IDENTIFIER,
+                if M::MODEL_EXCHANGE.is_some() {
+                    "Co-Simulation and Model Exchange only"
+                } else {
+                    "Co-Simulation only"
+                }
             ));
         }
     }));
@@ -161,6 +181,9 @@ pub unsafe fn enter_initialization_mode<M: FmuModel>(
 pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
     let func = "fmi3ExitInitializationMode";
     let f = |inst: &mut Instance<M>| {
+        if inst.me {
+            return crate::api_me::exit_initialization_mode(inst, func);
+        }
         let run = &mut inst.run;
         let t0 = run.time;
         match run.model.initialize(&mut run.values, t0, &mut inst.core) {
@@ -178,10 +201,17 @@ pub unsafe fn exit_initialization_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Stat
     unsafe { with3::<M>(c, func, MASK_EXIT_INITIALIZATION_MODE, f) }
 }
 
+/// Model Exchange: from Continuous-Time Mode to Event Mode. Co-simulation: not supported
+/// (hasEventMode is false), in Step Mode.
 pub unsafe fn enter_event_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
-    let (func, why) = ("fmi3EnterEventMode", "hasEventMode is false");
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { unsupported::<M>(c, func, why, MASK_ENTER_EVENT_MODE) }
+    if unsafe { crate::api_me::is_me::<M>(c) } {
+        // SAFETY: as above.
+        return unsafe { super::enter_event_mode_me::<M>(c) };
+    }
+    let (func, why) = ("fmi3EnterEventMode", "hasEventMode is false");
+    // SAFETY: as above.
+    unsafe { unsupported::<M>(c, func, why, STEP_MODE) }
 }
 
 pub unsafe fn terminate<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
@@ -221,9 +251,8 @@ pub unsafe fn exit_configuration_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Statu
     unsafe { unsupported::<M>(c, func, why, MASK_EXIT_CONFIGURATION_MODE) }
 }
 
-/// A function of another interface type (Model Exchange, Scheduled Execution) or of Event Mode:
-/// an instance of this FMU is never in a state that allows it, so every call is an illegal call
-/// sequence (fmi3Error, the state unchanged).
+/// A function of Scheduled Execution or of clocks: an instance of this FMU is never in a state
+/// that allows it, so every call is an illegal call sequence (fmi3Error, the state unchanged).
 pub unsafe fn other_interface<M: FmuModel>(c: fmi3Instance, func: &str) -> fmi3Status {
     // SAFETY: `c` is passed on under this function's contract (the module's).
     unsafe { with3::<M>(c, func, MASK_OTHER_INTERFACE, |_| fmi3Error) }

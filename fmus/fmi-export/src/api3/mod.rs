@@ -1,4 +1,5 @@
-//! The FMI 3.0 co-simulation functions, generic over the model, on the same instance, state,
+//! The FMI 3.0 functions (co-simulation, and Model Exchange in [`me`] over the shared bodies of
+//! [`crate::api_me`]), generic over the model, on the same instance, state,
 //! checks, logging and status escalation as the FMI 2.0 functions of [`crate::api`]: the shared
 //! bodies take the version's [`crate::machine::Version`] and masks of [`crate::machine3`].
 //! [`crate::export_fmu!`] wraps each in a `#[no_mangle] extern "C"` function. Every function
@@ -15,10 +16,12 @@
 )]
 
 mod lifecycle;
+mod me;
 mod step;
 mod values;
 
 pub use lifecycle::*;
+pub use me::*;
 pub use step::*;
 pub use values::*;
 

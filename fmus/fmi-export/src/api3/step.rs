@@ -8,7 +8,7 @@ use crate::api::values::refresh;
 use crate::ffi3::*;
 use crate::instance::Instance;
 use crate::machine3::*;
-use crate::structure::{initial_unknowns, outputs, Unknown};
+use crate::structure::Unknown;
 use crate::{Category, FmuModel, Log, ModelError, StepOutcome};
 
 /// One step. A step the model ends the simulation with (the pendulum's topple) is taken
@@ -96,26 +96,39 @@ pub unsafe fn do_step<M: FmuModel>(
     unsafe { with3::<M>(c, func, MASK_DO_STEP, f) }
 }
 
-/// fmi3EnterStepMode: only from Event Mode, which this FMU never enters.
+/// fmi3EnterStepMode: only from the Event Mode of co-simulation, which this FMU never enters (a
+/// Model Exchange instance's Event Mode does not allow it either).
 pub unsafe fn enter_step_mode<M: FmuModel>(c: fmi3Instance) -> fmi3Status {
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with3::<M>(c, "fmi3EnterStepMode", MASK_ENTER_STEP_MODE, |_| fmi3Error) }
+    let mask = if unsafe { crate::api_me::is_me::<M>(c) } {
+        0
+    } else {
+        MASK_ENTER_STEP_MODE
+    };
+    // SAFETY: as above.
+    unsafe { with3::<M>(c, "fmi3EnterStepMode", mask, |_| fmi3Error) }
 }
 
 /// The dependencies of the unknown with value reference `vr` as (value reference, kind), from
-/// the ModelStructure of the current state: the InitialUnknowns before Step Mode, the Outputs
-/// from then on.
+/// the ModelStructure of the current state: the InitialUnknowns before Step Mode (Event Mode),
+/// the Outputs (and state derivatives and event indicators) from then on.
 fn dependencies<M: FmuModel>(
     state: u32,
     vr: u32,
 ) -> Result<Vec<(u32, fmi3DependencyKind)>, String> {
     let initial = state & (INSTANTIATED | INITIALIZATION_MODE) != 0;
-    let list: Vec<Unknown> = if initial {
-        initial_unknowns::<M>()
+    // The lists of the modelDescription: the InitialUnknowns, or the Outputs (with Model
+    // Exchange also the ContinuousStateDerivatives and EventIndicators).
+    let list: Vec<Unknown> = crate::xml3_me::model_structure::<M>()
+        .into_iter()
+        .filter(|(tag, _)| (*tag == "InitialUnknown") == initial)
+        .flat_map(|(_, l)| l)
+        .collect();
+    let what = if initial {
+        "initial unknown"
     } else {
-        outputs::<M>()
+        "output, state derivative or event indicator"
     };
-    let what = if initial { "initial unknown" } else { "output" };
     let Some(u) = list.into_iter().find(|u| u.index == vr as usize + 1) else {
         return Err(match M::VARIABLES.get(vr as usize) {
             Some(d) => format!(

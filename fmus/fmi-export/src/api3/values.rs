@@ -35,6 +35,19 @@ unsafe fn scalars<M: FmuModel>(
     Some(unsafe { with3::<M>(c, func, mask, f) })
 }
 
+/// The Float64 variables after the table's: `time` ([`crate::xml3::time_vr`]) and the event
+/// indicators ([`crate::xml3_me::indicator_vr`], the values fmi3GetEventIndicators gives).
+fn extra_float64<M: FmuModel>(inst: &Instance<M>, vr: u32) -> Option<f64> {
+    if vr == crate::xml3::time_vr::<M>() {
+        return Some(inst.run.time);
+    }
+    let i = crate::xml3_me::indicator_of::<M>(vr)?;
+    let mut z = vec![0.0; crate::api_me::n_indicators::<M>()];
+    let run = &inst.run;
+    run.model.me_event_indicators(&run.values, run.time, &mut z);
+    z.get(i).copied()
+}
+
 pub unsafe fn get_float64<M: FmuModel>(
     c: fmi3Instance,
     vr: *const fmi3ValueReference,
@@ -49,8 +62,18 @@ pub unsafe fn get_float64<M: FmuModel>(
             return s;
         }
         let read = |inst: &Instance<M>, i: usize| inst.run.values.real[i];
-        let time = |inst: &Instance<M>| inst.run.time;
-        get_in::<M, f64>(&V3, MASK_GET, c, func, Ty::Real, vr, nvr, v, read, time)
+        get_in::<M, f64>(
+            &V3,
+            MASK_GET,
+            c,
+            func,
+            Ty::Real,
+            vr,
+            nvr,
+            v,
+            read,
+            extra_float64,
+        )
     }
 }
 
@@ -68,7 +91,18 @@ pub unsafe fn get_int32<M: FmuModel>(
             return s;
         }
         let read = |inst: &Instance<M>, i: usize| inst.run.values.integer[i];
-        get_in::<M, i32>(&V3, MASK_GET, c, func, Ty::Integer, vr, nvr, v, read, |_| 0)
+        get_in::<M, i32>(
+            &V3,
+            MASK_GET,
+            c,
+            func,
+            Ty::Integer,
+            vr,
+            nvr,
+            v,
+            read,
+            |_, _| None,
+        )
     }
 }
 
@@ -86,7 +120,18 @@ pub unsafe fn get_boolean<M: FmuModel>(
             return s;
         }
         let read = |inst: &Instance<M>, i: usize| u8::from(inst.run.values.boolean[i]);
-        get_in::<M, u8>(&V3, MASK_GET, c, func, Ty::Boolean, vr, nvr, v, read, |_| 0)
+        get_in::<M, u8>(
+            &V3,
+            MASK_GET,
+            c,
+            func,
+            Ty::Boolean,
+            vr,
+            nvr,
+            v,
+            read,
+            |_, _| None,
+        )
     }
 }
 

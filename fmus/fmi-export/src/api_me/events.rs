@@ -1,59 +1,56 @@
-//! The mode changes of Model Exchange: fmi2EnterEventMode, fmi2NewDiscreteStates (the event
-//! iteration), fmi2EnterContinuousTimeMode and fmi2CompletedIntegratorStep.
+//! The mode changes of Model Exchange, for both FMI versions: enter Event Mode, the event
+//! iteration (fmi2NewDiscreteStates, fmi3UpdateDiscreteStates), enter Continuous-Time Mode and
+//! the completed integrator step. The result arguments differ between the versions (FMI 2.0's
+//! fmi2EventInfo, FMI 3.0's separate pointers): the caller checks them and writes the results.
 
-use super::{refresh, with};
+use super::{refresh, with_me, Kit};
 use crate::api::model_status;
-use crate::api::ptr::out;
 use crate::ffi::*;
 use crate::instance::Instance;
 use crate::machine_me::*;
+use crate::me::MeEvent;
 use crate::{Category, FmuModel, Log};
 
-fn boolean(b: bool) -> fmi2Boolean {
-    if b {
-        fmi2True
-    } else {
-        fmi2False
-    }
-}
-
-pub unsafe fn enter_event_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+pub(crate) unsafe fn enter_event_mode_in<M: FmuModel>(k: &Kit, c: fmi2Component) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
         inst.run.state = EVENT_MODE;
         fmi2OK
     };
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, "fmi2EnterEventMode", MASK_ENTER_EVENT_MODE, f) }
+    unsafe { with_me::<M>(k.v, c, &k.enter_event_mode, f) }
 }
 
-pub unsafe fn enter_continuous_time_mode<M: FmuModel>(c: fmi2Component) -> fmi2Status {
+pub(crate) unsafe fn enter_continuous_time_mode_in<M: FmuModel>(
+    k: &Kit,
+    c: fmi2Component,
+) -> fmi2Status {
     let f = |inst: &mut Instance<M>| {
         inst.run.state = CONTINUOUS_TIME_MODE;
         fmi2OK
     };
-    let (func, mask) = (
-        "fmi2EnterContinuousTimeMode",
-        MASK_ENTER_CONTINUOUS_TIME_MODE,
-    );
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, func, mask, f) }
+    unsafe { with_me::<M>(k.v, c, &k.enter_continuous_time_mode, f) }
 }
 
 /// One event iteration: the model's event update at the current time for the values as set.
 /// The models of this layer have no discrete states that depend on each other, so one iteration
-/// settles the event (newDiscreteStatesNeeded is false).
-pub unsafe fn new_discrete_states<M: FmuModel>(
+/// settles the event (newDiscreteStatesNeeded / discreteStatesNeedUpdate is false).
+///
+/// `outs_ok`: the result pointers are valid (otherwise `null_msg` is logged and the call fails);
+/// `write` gets the outcome of a successful iteration.
+pub(crate) unsafe fn update_discrete_states_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    info: *mut fmi2EventInfo,
+    outs_ok: bool,
+    null_msg: &str,
+    write: impl FnOnce(&MeEvent),
 ) -> fmi2Status {
-    let func = "fmi2NewDiscreteStates";
+    let func = k.update_discrete_states.name;
     let f = |inst: &mut Instance<M>| {
-        // SAFETY: `info` is null or points to a writable fmi2EventInfo (FMI 2.0,
-        // fmi2NewDiscreteStates).
-        let Some(info) = (unsafe { out(info) }) else {
-            inst.core.error(&format!("{func}: eventInfo is null."));
+        if !outs_ok {
+            inst.core.error(&format!("{func}: {null_msg}"));
             return fmi2Error;
-        };
+        }
         let s = refresh(inst, func);
         if s > fmi2Warning {
             return s;
@@ -81,46 +78,35 @@ pub unsafe fn new_discrete_states<M: FmuModel>(
                 &format!("{func}: simulation terminated at t = {t}: {why}."),
             );
         }
-        info.write(fmi2EventInfo {
-            newDiscreteStatesNeeded: fmi2False,
-            terminateSimulation: boolean(e.terminate.is_some()),
-            nominalsOfContinuousStatesChanged: fmi2False,
-            valuesOfContinuousStatesChanged: boolean(e.states_changed),
-            nextEventTimeDefined: boolean(e.next_event_time.is_some()),
-            nextEventTime: e.next_event_time.unwrap_or(0.0),
-        });
+        write(&e);
         s
     };
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, func, MASK_NEW_DISCRETE_STATES, f) }
+    unsafe { with_me::<M>(k.v, c, &k.update_discrete_states, f) }
 }
 
 /// The end of an accepted integrator step. The models have no step events, so neither
-/// enterEventMode nor terminateSimulation is ever requested here (completedIntegratorStepNotNeeded
-/// is true).
-pub unsafe fn completed_integrator_step<M: FmuModel>(
+/// enterEventMode nor terminateSimulation is ever requested here (FMI 2.0's
+/// completedIntegratorStepNotNeeded is true, FMI 3.0's needsCompletedIntegratorStep false).
+/// `outs_ok` and `null_msg` as for [`update_discrete_states_in`]; `write(false, false)` writes
+/// enterEventMode and terminateSimulation.
+pub(crate) unsafe fn completed_integrator_step_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    _no_set_prior: fmi2Boolean,
-    enter_event_mode: *mut fmi2Boolean,
-    terminate_simulation: *mut fmi2Boolean,
+    outs_ok: bool,
+    null_msg: &str,
+    write: impl FnOnce(bool, bool),
 ) -> fmi2Status {
-    let func = "fmi2CompletedIntegratorStep";
+    let func = k.completed_integrator_step.name;
     let f = |inst: &mut Instance<M>| {
-        // SAFETY: both are null or point to a writable fmi2Boolean (FMI 2.0,
-        // fmi2CompletedIntegratorStep).
-        let (Some(e), Some(t)) = (unsafe { out(enter_event_mode) }, unsafe {
-            out(terminate_simulation)
-        }) else {
-            inst.core.error(&format!(
-                "{func}: enterEventMode or terminateSimulation is null."
-            ));
+        if !outs_ok {
+            inst.core.error(&format!("{func}: {null_msg}"));
             return fmi2Error;
-        };
-        e.write(fmi2False);
-        t.write(fmi2False);
+        }
+        write(false, false);
         inst.run.last_successful_time = inst.run.time;
         fmi2OK
     };
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, func, MASK_COMPLETED_INTEGRATOR_STEP, f) }
+    unsafe { with_me::<M>(k.v, c, &k.completed_integrator_step, f) }
 }

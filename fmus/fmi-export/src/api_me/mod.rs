@@ -1,9 +1,13 @@
-//! The FMI 2.0 Model Exchange functions (FMI 2.0, chapter 3), generic over the model, with the
-//! state machine of [`crate::machine_me`]. [`crate::export_fmu!`] wraps each in a
-//! `#[no_mangle] extern "C"` function. They run through `api::with_in` like the co-simulation
-//! functions: the same pointer and call-order checks, logging and status escalation. Each
-//! `unsafe fn` here has the contract of the FMI 2.0 function of the same name (the pointers are
-//! null or valid arrays of the given length, the component is one of this layer's).
+//! The Model Exchange functions of both FMI versions (FMI 2.0, chapter 3; FMI 3.0, chapter 3),
+//! generic over the model: one body per function, with the version's names, masks and
+//! [`crate::machine::Version`] in a [`Kit`] ([`fmi2`] has FMI 2.0's, `crate::api3::me` FMI
+//! 3.0's; the state machines are [`crate::machine_me`] and [`crate::machine3`]).
+//! [`crate::export_fmu!`] wraps each in a `#[no_mangle] extern "C"` function. They run through
+//! `api::with_in` like the co-simulation functions: the same pointer and call-order checks,
+//! logging and status escalation; a Model Exchange function called on a co-simulation instance is
+//! an illegal call sequence whatever the state ([`with_me`]). Each `unsafe fn` here has the
+//! contract of the FMI function of the same name (the pointers are null or valid arrays of the
+//! given length, the instance is one of this layer's).
 //!
 //! The model's part is the `me_*` methods of [`FmuModel`]: the layer keeps the time, evaluates
 //! the model lazily (once after each change of time, states or inputs, like the outputs of
@@ -12,30 +16,72 @@
 #![allow(clippy::missing_safety_doc, clippy::too_many_arguments)]
 
 mod events;
+mod fmi2;
 
-pub use events::*;
+pub(crate) use events::*;
+pub use fmi2::*;
 
 use crate::api::model_status;
 use crate::api::ptr::{slice, slice_out};
 use crate::ffi::*;
 use crate::instance::Instance;
-use crate::machine::V2;
+use crate::machine::Version;
 use crate::machine_me::*;
 use crate::me::MeSpec;
 use crate::FmuModel;
 
-/// [`crate::api::with_in`] for FMI 2.0.
+/// One function of a [`Kit`]: its name and the states it is allowed in.
+pub(crate) struct Call {
+    pub name: &'static str,
+    pub mask: u32,
+}
+
+/// What the Model Exchange functions of one FMI version need: the version's names and
+/// messages, and per function its name and mask.
+pub(crate) struct Kit {
+    pub v: &'static Version,
+    pub enter_event_mode: Call,
+    /// fmi2NewDiscreteStates, fmi3UpdateDiscreteStates.
+    pub update_discrete_states: Call,
+    pub enter_continuous_time_mode: Call,
+    pub completed_integrator_step: Call,
+    pub set_time: Call,
+    pub set_continuous_states: Call,
+    /// fmi2GetDerivatives, fmi3GetContinuousStateDerivatives.
+    pub get_derivatives: Call,
+    pub get_event_indicators: Call,
+    pub get_continuous_states: Call,
+    pub get_nominals: Call,
+}
+
+/// Whether `c` is a Model Exchange instance of model `M`.
 ///
 /// # Safety
 /// As `api::instance`.
-unsafe fn with<M: FmuModel>(
+pub(crate) unsafe fn is_me<M: FmuModel>(c: fmi2Component) -> bool {
+    // SAFETY: the contract is that of `instance`; the reference ends here.
+    unsafe { crate::api::instance::<M>(c) }.is_some_and(|i| i.me)
+}
+
+/// [`crate::api::with_in`] for the Model Exchange function `call`: on a co-simulation instance
+/// its mask is empty (an illegal call sequence in every state, the state unchanged).
+///
+/// # Safety
+/// As `api::instance`.
+pub(crate) unsafe fn with_me<M: FmuModel>(
+    v: &Version,
     c: fmi2Component,
-    func: &str,
-    mask: u32,
+    call: &Call,
     f: impl FnOnce(&mut Instance<M>) -> fmi2Status,
 ) -> fmi2Status {
-    // SAFETY: the contract of `with` is that of `with_in`.
-    unsafe { crate::api::with_in::<M>(&V2, c, func, mask, f) }
+    // SAFETY: the contract of `with_me` is that of `is_me` and `with_in`.
+    let mask = if unsafe { is_me::<M>(c) } {
+        call.mask
+    } else {
+        0
+    };
+    // SAFETY: as above.
+    unsafe { crate::api::with_in::<M>(v, c, call.name, mask, f) }
 }
 
 /// The model's Model Exchange declaration. Only a Model Exchange instance reaches the functions
@@ -44,7 +90,7 @@ unsafe fn with<M: FmuModel>(
 fn spec<M: FmuModel>() -> MeSpec {
     M::MODEL_EXCHANGE.unwrap_or(MeSpec {
         states: &[],
-        event_indicators: 0,
+        event_indicators: &[],
         derivative_inputs: &[],
     })
 }
@@ -57,10 +103,13 @@ fn real_index<M: FmuModel>(name: &str) -> Option<usize> {
         .map(|d| d.index as usize)
 }
 
-/// fmi2ExitInitializationMode of a Model Exchange instance: the model's initialization, its first
-/// evaluation, then Event Mode (the importer's first event iteration follows).
-pub(crate) fn exit_initialization_mode<M: FmuModel>(inst: &mut Instance<M>) -> fmi2Status {
-    let func = "fmi2ExitInitializationMode";
+/// fmi2ExitInitializationMode / fmi3ExitInitializationMode (`func`) of a Model Exchange
+/// instance: the model's initialization, its first evaluation, then Event Mode (the importer's
+/// first event iteration follows).
+pub(crate) fn exit_initialization_mode<M: FmuModel>(
+    inst: &mut Instance<M>,
+    func: &str,
+) -> fmi2Status {
     let run = &mut inst.run;
     let t0 = run.time;
     let r = run
@@ -121,8 +170,8 @@ fn check_len<M: FmuModel>(
     false
 }
 
-pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, t: fmi2Real) -> fmi2Status {
-    let func = "fmi2SetTime";
+pub(crate) unsafe fn set_time_in<M: FmuModel>(k: &Kit, c: fmi2Component, t: f64) -> fmi2Status {
+    let func = k.set_time.name;
     let f = |inst: &mut Instance<M>| {
         if !t.is_finite() {
             inst.core
@@ -138,20 +187,22 @@ pub unsafe fn set_time<M: FmuModel>(c: fmi2Component, t: fmi2Real) -> fmi2Status
         fmi2OK
     };
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, func, MASK_SET_TIME, f) }
+    unsafe { with_me::<M>(k.v, c, &k.set_time, f) }
 }
 
-pub unsafe fn set_continuous_states<M: FmuModel>(
+pub(crate) unsafe fn set_continuous_states_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    x: *const fmi2Real,
+    x: *const f64,
     nx: usize,
 ) -> fmi2Status {
-    let func = "fmi2SetContinuousStates";
+    let func = k.set_continuous_states.name;
     let f = |inst: &mut Instance<M>| {
         if !check_len(inst, func, "nx", nx, spec::<M>().states.len()) {
             return fmi2Error;
         }
-        // SAFETY: `x` is null or an array of `nx` reals (FMI 2.0, fmi2SetContinuousStates).
+        // SAFETY: `x` is null or an array of `nx` reals (fmi2SetContinuousStates,
+        // fmi3SetContinuousStates).
         let Some(x) = (unsafe { slice(x, nx) }) else {
             inst.core
                 .error(&format!("{func}: x is null with nx = {nx}."));
@@ -172,7 +223,7 @@ pub unsafe fn set_continuous_states<M: FmuModel>(
         }
     };
     // SAFETY: `c` is passed on under this function's contract (the module's).
-    unsafe { with::<M>(c, func, MASK_SET_CONTINUOUS_STATES, f) }
+    unsafe { with_me::<M>(k.v, c, &k.set_continuous_states, f) }
 }
 
 /// The shared body of the getters of a vector (states, derivatives, event indicators,
@@ -181,9 +232,9 @@ pub unsafe fn set_continuous_states<M: FmuModel>(
 /// # Safety
 /// `out` is null or an array of `n` reals, `c` as for [`with`].
 unsafe fn get_vector<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    func: &str,
-    mask: u32,
+    call: &Call,
     what: &str,
     want: fn() -> usize,
     out: *mut fmi2Real,
@@ -191,6 +242,7 @@ unsafe fn get_vector<M: FmuModel>(
     evaluate: bool,
     fill: impl Fn(&Instance<M>, &mut [f64]),
 ) -> fmi2Status {
+    let func = call.name;
     let f = |inst: &mut Instance<M>| {
         if !check_len(inst, func, what, n, want()) {
             return fmi2Error;
@@ -217,72 +269,118 @@ unsafe fn get_vector<M: FmuModel>(
         s
     };
     // SAFETY: `c` is passed on under this function's contract.
-    unsafe { with::<M>(c, func, mask, f) }
+    unsafe { with_me::<M>(k.v, c, call, f) }
 }
 
-fn n_states<M: FmuModel>() -> usize {
+/// The number of continuous states.
+pub(crate) fn n_states<M: FmuModel>() -> usize {
     spec::<M>().states.len()
 }
 
-fn n_indicators<M: FmuModel>() -> usize {
-    spec::<M>().event_indicators
+/// The number of event indicators.
+pub(crate) fn n_indicators<M: FmuModel>() -> usize {
+    spec::<M>().event_indicators.len()
 }
 
-pub unsafe fn get_continuous_states<M: FmuModel>(
+pub(crate) unsafe fn get_continuous_states_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    x: *mut fmi2Real,
+    x: *mut f64,
     nx: usize,
 ) -> fmi2Status {
-    let func = "fmi2GetContinuousStates";
-    let mask = MASK_GET_CONTINUOUS_STATES;
     let fill = |inst: &Instance<M>, x: &mut [f64]| inst.run.model.me_get_states(x);
     // SAFETY: the arguments are passed on under this function's contract (the module's).
-    unsafe { get_vector::<M>(c, func, mask, "nx", n_states::<M>, x, nx, true, fill) }
+    unsafe {
+        get_vector::<M>(
+            k,
+            c,
+            &k.get_continuous_states,
+            "nx",
+            n_states::<M>,
+            x,
+            nx,
+            true,
+            fill,
+        )
+    }
 }
 
-pub unsafe fn get_derivatives<M: FmuModel>(
+pub(crate) unsafe fn get_derivatives_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    dx: *mut fmi2Real,
+    dx: *mut f64,
     nx: usize,
 ) -> fmi2Status {
-    let func = "fmi2GetDerivatives";
     let fill = |inst: &Instance<M>, dx: &mut [f64]| {
         for (d, s) in dx.iter_mut().zip(spec::<M>().states) {
             *d = real_index::<M>(s.derivative).map_or(f64::NAN, |i| inst.run.values.real[i]);
         }
     };
-    let mask = MASK_GET_DERIVATIVES;
     // SAFETY: the arguments are passed on under this function's contract (the module's).
-    unsafe { get_vector::<M>(c, func, mask, "nx", n_states::<M>, dx, nx, true, fill) }
+    unsafe {
+        get_vector::<M>(
+            k,
+            c,
+            &k.get_derivatives,
+            "nx",
+            n_states::<M>,
+            dx,
+            nx,
+            true,
+            fill,
+        )
+    }
 }
 
-pub unsafe fn get_event_indicators<M: FmuModel>(
+pub(crate) unsafe fn get_event_indicators_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    z: *mut fmi2Real,
+    z: *mut f64,
     ni: usize,
 ) -> fmi2Status {
-    let func = "fmi2GetEventIndicators";
     let fill = |inst: &Instance<M>, z: &mut [f64]| {
         let run = &inst.run;
         run.model.me_event_indicators(&run.values, run.time, z);
     };
-    let mask = MASK_GET_EVENT_INDICATORS;
     // SAFETY: the arguments are passed on under this function's contract (the module's).
-    unsafe { get_vector::<M>(c, func, mask, "ni", n_indicators::<M>, z, ni, true, fill) }
+    unsafe {
+        get_vector::<M>(
+            k,
+            c,
+            &k.get_event_indicators,
+            "ni",
+            n_indicators::<M>,
+            z,
+            ni,
+            true,
+            fill,
+        )
+    }
 }
 
-pub unsafe fn get_nominals_of_continuous_states<M: FmuModel>(
+pub(crate) unsafe fn get_nominals_in<M: FmuModel>(
+    k: &Kit,
     c: fmi2Component,
-    x: *mut fmi2Real,
+    x: *mut f64,
     nx: usize,
 ) -> fmi2Status {
-    let func = "fmi2GetNominalsOfContinuousStates";
     let fill = |_: &Instance<M>, x: &mut [f64]| {
         for (n, s) in x.iter_mut().zip(spec::<M>().states) {
             *n = s.nominal;
         }
     };
-    let mask = MASK_GET_NOMINALS;
     // SAFETY: the arguments are passed on under this function's contract (the module's).
-    unsafe { get_vector::<M>(c, func, mask, "nx", n_states::<M>, x, nx, false, fill) }
+    unsafe {
+        get_vector::<M>(
+            k,
+            c,
+            &k.get_nominals,
+            "nx",
+            n_states::<M>,
+            x,
+            nx,
+            false,
+            fill,
+        )
+    }
 }
