@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of contractile_element by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="contractile_element" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-38e3a3cb322c}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="contractile_element" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-1924b71804be}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="contractile_element" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
@@ -19,7 +19,7 @@
     <Float64Type name="Stiffness_N/m" unit="N/m"/>
     <Float64Type name="Mass_kg" unit="kg"/>
     <Float64Type name="Length_m" unit="m"/>
-    <Float64Type name="Length_m_mm" unit="m" displayUnit="mm"/>
+    <Float64Type name="Length_m_mm_nominal0.1" unit="m" displayUnit="mm" nominal="0.1"/>
     <Float64Type name="Velocity_m/s" unit="m/s"/>
   </TypeDefinitions>
   <LogCategories>
@@ -37,8 +37,8 @@
     <Float64 name="F_ext" valueReference="1" description="External force on the CE end after release (pulls the CE longer)" causality="input" variability="continuous" declaredType="Force_N" min="0" start="5"/>
     <Float64 name="F_CE" valueReference="2" description="CE force F_CE = F_SE = F_AE + F_PDE (2)" causality="output" variability="continuous" initial="calculated" declaredType="Force_N"/>
     <Float64 name="v_CE" valueReference="3" description="CE velocity dl_CE/dt (negative = shortening)" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s" derivative="4"/>
-    <Float64 name="l_CE" valueReference="4" description="CE length y2" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm" nominal="0.1"/>
-    <Float64 name="l_AE" valueReference="5" description="AE/PDE length y1 = l_CE - l_SE (3)" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm" nominal="0.1"/>
+    <Float64 name="l_CE" valueReference="4" description="CE length y2" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm_nominal0.1"/>
+    <Float64 name="l_AE" valueReference="5" description="AE/PDE length y1 = l_CE - l_SE (3)" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm_nominal0.1"/>
     <Float64 name="F_AE" valueReference="6" description="AE force q F_AE_max (A.4)" causality="output" variability="continuous" initial="calculated" declaredType="Force_N"/>
     <Float64 name="F_PDE" valueReference="7" description="PDE force d_PDE dl_AE/dt (A.1)" causality="output" variability="continuous" initial="calculated" declaredType="Force_N"/>
     <Float64 name="v_AE" valueReference="8" description="AE/PDE velocity dl_AE/dt" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s" derivative="5"/>

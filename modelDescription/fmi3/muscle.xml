@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-14baeb0d937d}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-d60ea7a43d90}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
@@ -20,6 +20,7 @@
     <Float64Type name="InverseConcentration_l/mol" unit="l/mol"/>
     <Float64Type name="Length_m" unit="m"/>
     <Float64Type name="Length_m_mm" unit="m" displayUnit="mm"/>
+    <Float64Type name="Length_m_mm_nominal0.1" unit="m" displayUnit="mm" nominal="0.1"/>
     <Float64Type name="Velocity_m/s" unit="m/s"/>
     <Float64Type name="Acceleration_m/s2" unit="m/s2"/>
     <Float64Type name="Concentration_mol/l" unit="mol/l"/>
@@ -39,7 +40,7 @@
     <Float64 name="l_MTC" valueReference="1" description="Muscle-tendon unit length; between communication points it moves with v_MTC (first-order hold)" causality="input" variability="continuous" declaredType="Length_m_mm" min="0" start="0.34"/>
     <Float64 name="v_MTC" valueReference="2" description="Muscle-tendon unit velocity dl_MTC/dt (negative = shortening)" causality="input" variability="continuous" declaredType="Velocity_m/s" start="0"/>
     <Float64 name="F_MTC" valueReference="3" description="MTC force F_MTC = F_SEE + F_SDE" causality="output" variability="continuous" initial="calculated" declaredType="Force_N"/>
-    <Float64 name="l_CE" valueReference="4" description="Contractile element length (state)" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm" nominal="0.1"/>
+    <Float64 name="l_CE" valueReference="4" description="Contractile element length (state)" causality="output" variability="continuous" initial="calculated" declaredType="Length_m_mm_nominal0.1"/>
     <Float64 name="v_CE" valueReference="5" description="CE velocity from the force balance F_SEE + F_SDE = F_CE + F_PEE (negative = shortening)" causality="output" variability="continuous" initial="calculated" declaredType="Velocity_m/s" derivative="4"/>
     <Float64 name="q" valueReference="6" description="Activation q = (q0 + (rho gamma)^nu) / (1 + (rho gamma)^nu) (Hatze)" causality="output" variability="continuous" initial="calculated" declaredType="Dimensionless_1"/>
     <Float64 name="gamma" valueReference="7" description="Hatze activation state (normalised Ca2+ concentration, state)" causality="output" variability="continuous" initial="calculated" declaredType="Dimensionless_1"/>

@@ -8,7 +8,8 @@
 //! A Float64 variable's `unit` and `displayUnit` are given by its `declaredType`: one
 //! `<Float64Type>` per distinct (unit, displayUnit) pair in `<TypeDefinitions>`, named
 //! `<quantity>_<unit>` (`Force_N`, `Length_m`) with `_<displayUnit>` appended when there is one
-//! (`Length_m_mm`) ([`type_name`]). FMI 3.0 allows the unit on either the variable or its type;
+//! (`Length_m_mm`), and `_nominal<value>` for the type of a Model Exchange state whose nominal
+//! is not 1 (`Length_m_mm_nominal0.1`; the nominal is on the type too) ([`type_name`]). FMI 3.0 allows the unit on either the variable or its type;
 //! the type is the form the `fmi` crate's strict schema reader (fmi-schema 0.8) accepts, which
 //! refuses `unit`/`displayUnit` on `<Float64>` itself.
 //!
@@ -96,22 +97,37 @@ fn quantity(unit: &str) -> Option<&'static str> {
 /// The name of the `<Float64Type>` of a (unit, displayUnit) pair: `<quantity>_<unit>`, then
 /// `_<displayUnit>` if there is one (`Length_m_mm`); a unit without a listed quantity gives
 /// `Unit_<unit>`. Distinct pairs give distinct names.
-fn type_name(unit: &str, display_unit: Option<&str>) -> String {
+fn type_name(unit: &str, display_unit: Option<&str>, nominal: Option<&str>) -> String {
     let mut name = format!("{}_{unit}", quantity(unit).unwrap_or("Unit"));
     if let Some(du) = display_unit {
         name.push('_');
         name.push_str(du);
     }
+    if let Some(n) = nominal {
+        name.push_str("_nominal");
+        name.push_str(n);
+    }
     name
 }
 
-/// `<TypeDefinitions>` with one `<Float64Type>` per distinct (unit, displayUnit) pair of the
-/// table's Real variables, sorted by unit then display unit; empty if no variable has a unit.
+/// The (unit, displayUnit, nominal) of the `declaredType` of the Float64 in row `row`, if it
+/// has a unit (the nominal of a Model Exchange state, [`crate::xml3_me::nominal`]).
+fn float_type<M: FmuModel>(
+    row: usize,
+) -> Option<(&'static str, Option<&'static str>, Option<String>)> {
+    let d = M::VARIABLES.get(row)?;
+    if !matches!(d.kind, Kind::Real { .. }) {
+        return None;
+    }
+    Some((d.unit?, d.display_unit, crate::xml3_me::nominal::<M>(row)))
+}
+
+/// `<TypeDefinitions>` with one `<Float64Type>` per distinct (unit, displayUnit, nominal) of the
+/// table's Real variables, sorted by unit, display unit and nominal; empty if no variable has a
+/// unit.
 fn type_definitions<M: FmuModel>() -> String {
-    let mut pairs: Vec<(&str, Option<&str>)> = M::VARIABLES
-        .iter()
-        .filter(|d| matches!(d.kind, Kind::Real { .. }))
-        .filter_map(|d| d.unit.map(|u| (u, d.display_unit)))
+    let mut pairs: Vec<_> = (0..M::VARIABLES.len())
+        .filter_map(float_type::<M>)
         .collect();
     pairs.sort_unstable();
     pairs.dedup();
@@ -120,15 +136,18 @@ fn type_definitions<M: FmuModel>() -> String {
         return x;
     }
     let _ = writeln!(x, "  <TypeDefinitions>");
-    for (u, du) in pairs {
+    for (u, du, nominal) in pairs {
         let _ = write!(
             x,
             r#"    <Float64Type name="{}" unit="{}""#,
-            esc(&type_name(u, du)),
+            esc(&type_name(u, du, nominal.as_deref())),
             esc(u)
         );
         if let Some(du) = du {
             let _ = write!(x, r#" displayUnit="{}""#, esc(du));
+        }
+        if let Some(n) = &nominal {
+            let _ = write!(x, r#" nominal="{n}""#);
         }
         let _ = writeln!(x, "/>");
     }
@@ -192,8 +211,8 @@ fn with_token<M: FmuModel>(token: &str) -> String {
         let start = d.has_start();
         match d.kind {
             Kind::Real { start: s, min, max } => {
-                if let Some(u) = d.unit {
-                    let ty = type_name(u, d.display_unit);
+                if let Some((u, du, nominal)) = float_type::<M>(row) {
+                    let ty = type_name(u, du, nominal.as_deref());
                     let _ = write!(x, r#" declaredType="{}""#, esc(&ty));
                 }
                 if let Some(m) = min {

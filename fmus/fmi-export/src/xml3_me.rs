@@ -1,8 +1,8 @@
 //! The Model Exchange parts of the FMI 3.0 modelDescription ([`crate::xml3`]), from the model's
 //! [`crate::me::MeSpec`], as [`crate::xml_me`] writes them for FMI 2.0: the `<ModelExchange>`
-//! element, the `derivative` (the value reference of the state) and `nominal` attributes, the
-//! event indicators, and the ModelStructure's `<ContinuousStateDerivative>` and
-//! `<EventIndicator>` elements.
+//! element, the `derivative` attribute (the value reference of the state), the states' `nominal`
+//! (on their `declaredType`), the event indicators, and the ModelStructure's
+//! `<ContinuousStateDerivative>` and `<EventIndicator>` elements.
 //!
 //! FMI 3.0 lists each event indicator as a variable: a local continuous Float64 per
 //! [`crate::me::MeIndicator`], with the value references after `time` ([`indicator_vr`]), so the
@@ -42,18 +42,21 @@ pub fn indicator_of<M: FmuModel>(vr: u32) -> Option<usize> {
     (0..n).find(|&i| indicator_vr::<M>(i) == vr)
 }
 
-/// The extra attributes of the `<Float64>` in row `row`: `nominal` for a state (unless 1) and
-/// `derivative` (the state's value reference) for a derivative variable.
+/// The `nominal` of the state in row `row`, unless 1 (written on its `declaredType`, the form
+/// the `fmi` crate's strict reader accepts, [`crate::xml3`]).
+pub fn nominal<M: FmuModel>(row: usize) -> Option<String> {
+    let (spec, d) = (M::MODEL_EXCHANGE?, M::VARIABLES.get(row)?);
+    let s = spec.states.iter().find(|s| s.state == d.name)?;
+    (s.nominal != 1.0).then(|| num(s.nominal))
+}
+
+/// The extra attributes of the `<Float64>` in row `row`: `derivative` (the state's value
+/// reference) for a derivative variable.
 pub fn float64_attributes<M: FmuModel>(row: usize) -> String {
     let (Some(spec), Some(d)) = (M::MODEL_EXCHANGE, M::VARIABLES.get(row)) else {
         return String::new();
     };
     let mut a = String::new();
-    for s in spec.states {
-        if s.state == d.name && s.nominal != 1.0 {
-            let _ = write!(a, " nominal=\"{}\"", num(s.nominal));
-        }
-    }
     for s in spec.states {
         if s.derivative == d.name {
             if let Some(state) = M::VARIABLES.iter().find(|v| v.name == s.state) {

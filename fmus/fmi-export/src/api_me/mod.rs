@@ -128,8 +128,9 @@ pub(crate) fn exit_initialization_mode<M: FmuModel>(
 }
 
 /// Bring the outputs and derivatives of a Model Exchange instance up to date before a get: in
-/// Initialization Mode the model's initialization (the states follow from it), in Event and
-/// Continuous-Time Mode an evaluation at the current time, states and inputs.
+/// Initialization Mode the model's initialization (the states follow from it) and its first
+/// evaluation, in Event and Continuous-Time Mode an evaluation at the current time, states and
+/// inputs.
 pub(crate) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2Status {
     let run = &mut inst.run;
     if !run.dirty {
@@ -137,7 +138,12 @@ pub(crate) fn refresh<M: FmuModel>(inst: &mut Instance<M>, func: &str) -> fmi2St
     }
     let t = run.time;
     let r = match run.state {
-        INITIALIZATION_MODE => run.model.initialize(&mut run.values, t, &mut inst.core),
+        // FMI 3.0 allows the states, derivatives and event indicators here: the initialization
+        // and the evaluation of fmi2/fmi3ExitInitializationMode.
+        INITIALIZATION_MODE => run
+            .model
+            .initialize(&mut run.values, t, &mut inst.core)
+            .and_then(|()| run.model.me_evaluate(&mut run.values, t, &mut inst.core)),
         EVENT_MODE | CONTINUOUS_TIME_MODE => {
             run.model.me_evaluate(&mut run.values, t, &mut inst.core)
         }

@@ -1,0 +1,880 @@
+//! FMI 3.0 Model Exchange through the C ABI of the packaged FMI 3.0 FMUs
+//! (`target/fmu/fmi3/<id>.fmu`) of the models that offer it (contractile_element, muscle,
+//! pendulum).
+//!
+//! The TABLE is written out by hand from the FMI 3.0 standard (section 3.2, the Model Exchange
+//! state machine, and section 2.3, the common states), not derived from fmi_export's masks. Each
+//! function is called with valid arguments on a fresh ME instance driven into each state; the
+//! state afterwards is read from the outside ([`probe`]: the message of a call that is illegal
+//! everywhere names the state) and compared with the standard's next state. `-`: the call must
+//! return fmi3Error with "Illegal call sequence" and leave the state; `x`: it must succeed.
+//!
+//! Then: a fuzz of the ME functions and the shared ones (random order and arguments: null
+//! pointers, wrong lengths, non-finite values; `FMI3_ME_FUZZ_CALLS` per FMU, default 10 000),
+//! each status checked against a model of the state machine; the derivatives and event
+//! indicators bit for bit against the FMI 2.0 Model Exchange of the same FMU at several times,
+//! states and inputs; FMU states in Continuous-Time Mode; the pendulum's topple ending the
+//! simulation (terminateSimulation); ME functions refused on co-simulation instances; and
+//! fmi3InstantiateModelExchange refused by the co-simulation-only FMUs.
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
+mod capi;
+
+use capi::{Msg, Sink};
+use fmi_export::ffi::*;
+use std::ffi::{c_void, CStr, CString};
+use std::io::Read;
+use std::os::raw::c_char;
+use std::path::PathBuf;
+use std::ptr::{null, null_mut};
+
+const ME_FMUS: [&str; 3] = ["contractile_element", "muscle", "pendulum"];
+const OK: i32 = 0;
+const ERROR: i32 = 3;
+
+type Inst = *mut c_void;
+type Logger3 = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
+
+#[cfg(windows)]
+const BINARY: (&str, &str) = ("x86_64-windows", "dll");
+#[cfg(not(windows))]
+const BINARY: (&str, &str) = ("x86_64-linux", "so");
+
+unsafe extern "C" fn logger(env: *mut c_void, status: i32, _c: *const c_char, msg: *const c_char) {
+    let sink = unsafe { &*(env as *const Sink) };
+    let text = unsafe { CStr::from_ptr(msg) }
+        .to_string_lossy()
+        .into_owned();
+    sink.msgs.lock().unwrap().push(Msg {
+        status,
+        category: String::new(),
+        text,
+    });
+}
+
+/// A loaded FMI 3.0 FMU: its binary, token and Float64 variables (name, vr, causality).
+struct Fmu3 {
+    id: &'static str,
+    lib: &'static libloading::Library,
+    token: String,
+    vars: Vec<(String, u32, String)>,
+    nx: usize,
+    nz: usize,
+}
+
+fn load(id: &'static str) -> Fmu3 {
+    let path = capi::root().join(format!("target/fmu/fmi3/{id}.fmu"));
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .unwrap()
+        .read_to_string(&mut xml)
+        .unwrap();
+    let (platform, ext) = BINARY;
+    let mut so = Vec::new();
+    zip.by_name(&format!("binaries/{platform}/{id}.{ext}"))
+        .unwrap()
+        .read_to_end(&mut so)
+        .unwrap();
+    static N: std::sync::atomic::AtomicU32 = std::sync::atomic::AtomicU32::new(0);
+    let n = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("fmi3me-{}-{n}-{id}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join(format!("{id}.{ext}"));
+    std::fs::write(&file, &so).unwrap();
+    let lib: &'static libloading::Library = Box::leak(Box::new(
+        unsafe { libloading::Library::new(&file) }.unwrap(),
+    ));
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let root = doc.root_element();
+    let vars = root
+        .descendants()
+        .filter(|n| n.has_tag_name("Float64") && n.attribute("valueReference").is_some())
+        .map(|n| {
+            (
+                n.attribute("name").unwrap().to_string(),
+                n.attribute("valueReference").unwrap().parse().unwrap(),
+                n.attribute("causality").unwrap_or("local").to_string(),
+            )
+        })
+        .collect();
+    let count = |tag: &str| root.descendants().filter(|n| n.has_tag_name(tag)).count();
+    Fmu3 {
+        id,
+        lib,
+        token: root.attribute("instantiationToken").unwrap().to_string(),
+        vars,
+        nx: count("ContinuousStateDerivative"),
+        nz: count("EventIndicator"),
+    }
+}
+
+impl Fmu3 {
+    fn vr(&self, name: &str) -> u32 {
+        self.vars.iter().find(|v| v.0 == name).unwrap().1
+    }
+}
+
+/// `lib.get::<F>(name)` as a plain function pointer.
+macro_rules! f {
+    ($fmu:expr, $name:expr => $t:ty) => {
+        *unsafe {
+            $fmu.lib
+                .get::<$t>(CString::new($name).unwrap().as_bytes_with_nul())
+        }
+        .unwrap()
+    };
+}
+
+type F0 = unsafe extern "C" fn(Inst) -> i32;
+type FVec = unsafe extern "C" fn(Inst, *mut f64, usize) -> i32;
+type FSetX = unsafe extern "C" fn(Inst, *const f64, usize) -> i32;
+type FNum = unsafe extern "C" fn(Inst, *mut usize) -> i32;
+type FUpd = unsafe extern "C" fn(
+    Inst,
+    *mut bool,
+    *mut bool,
+    *mut bool,
+    *mut bool,
+    *mut bool,
+    *mut f64,
+) -> i32;
+type FCis = unsafe extern "C" fn(Inst, u8, *mut bool, *mut bool) -> i32;
+type FTime = unsafe extern "C" fn(Inst, f64) -> i32;
+type FGetF64 = unsafe extern "C" fn(Inst, *const u32, usize, *mut f64, usize) -> i32;
+type FSetF64 = unsafe extern "C" fn(Inst, *const u32, usize, *const f64, usize) -> i32;
+type FState = unsafe extern "C" fn(Inst, *mut *mut c_void) -> i32;
+type FSetState = unsafe extern "C" fn(Inst, *mut c_void) -> i32;
+type FInstME = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    u8,
+    u8,
+    *mut c_void,
+    Option<Logger3>,
+) -> Inst;
+
+/// One FMI 3.0 instance with its log.
+struct I<'a> {
+    fmu: &'a Fmu3,
+    c: Inst,
+    sink: Box<Sink>,
+}
+
+impl<'a> I<'a> {
+    /// A Model Exchange instance.
+    fn me(fmu: &'a Fmu3) -> Self {
+        let sink = Box::<Sink>::default();
+        let c = instantiate_me(fmu, &sink);
+        assert!(!c.is_null(), "{}: {:?}", fmu.id, sink.take());
+        I { fmu, c, sink }
+    }
+    fn call0(&self, name: &str) -> i32 {
+        let f: F0 = f!(self.fmu, name => F0);
+        unsafe { f(self.c) }
+    }
+    fn init(&self) -> i32 {
+        type F = unsafe extern "C" fn(Inst, u8, f64, f64, u8, f64) -> i32;
+        let f: F = f!(self.fmu, "fmi3EnterInitializationMode" => F);
+        unsafe { f(self.c, 0, 0.0, 0.0, 0, 0.0) }
+    }
+    fn vec(&self, name: &str, n: usize) -> (i32, Vec<f64>) {
+        let f: FVec = f!(self.fmu, name => FVec);
+        let mut v = vec![f64::NAN; n];
+        let s = unsafe { f(self.c, v.as_mut_ptr(), n) };
+        (s, v)
+    }
+    fn set_x(&self, x: &[f64]) -> i32 {
+        let f: FSetX = f!(self.fmu, "fmi3SetContinuousStates" => FSetX);
+        unsafe { f(self.c, x.as_ptr(), x.len()) }
+    }
+    fn set_time(&self, t: f64) -> i32 {
+        let f: FTime = f!(self.fmu, "fmi3SetTime" => FTime);
+        unsafe { f(self.c, t) }
+    }
+    fn set(&self, name: &str, x: f64) -> i32 {
+        let f: FSetF64 = f!(self.fmu, "fmi3SetFloat64" => FSetF64);
+        let vr = self.fmu.vr(name);
+        unsafe { f(self.c, &vr, 1, &x, 1) }
+    }
+    fn get(&self, name: &str) -> f64 {
+        let f: FGetF64 = f!(self.fmu, "fmi3GetFloat64" => FGetF64);
+        let (vr, mut x) = (self.fmu.vr(name), f64::NAN);
+        assert_eq!(unsafe { f(self.c, &vr, 1, &mut x, 1) }, OK);
+        x
+    }
+    /// fmi3UpdateDiscreteStates: (status, terminateSimulation).
+    fn update(&self) -> (i32, bool) {
+        let f: FUpd = f!(self.fmu, "fmi3UpdateDiscreteStates" => FUpd);
+        let (mut a, mut term, mut c, mut d, mut e, mut t) = (true, false, true, true, true, 0.0);
+        let s = unsafe { f(self.c, &mut a, &mut term, &mut c, &mut d, &mut e, &mut t) };
+        if s == OK {
+            assert!(!a && !c && !e, "{}", self.fmu.id);
+        }
+        (s, term)
+    }
+    /// Instantiated -> Continuous-Time Mode with the start values.
+    fn start(&self) {
+        assert_eq!(self.init(), OK);
+        assert_eq!(
+            self.call0("fmi3ExitInitializationMode"),
+            OK,
+            "{:?}",
+            self.sink.take()
+        );
+        assert_eq!(self.update(), (OK, false));
+        assert_eq!(self.call0("fmi3EnterContinuousTimeMode"), OK);
+    }
+    fn last_msg(&self) -> String {
+        let m = self.sink.take();
+        m.iter()
+            .rev()
+            .find(|m| !m.text.contains(" -> fmi3"))
+            .map(|m| m.text.clone())
+            .unwrap_or_default()
+    }
+}
+
+impl Drop for I<'_> {
+    fn drop(&mut self) {
+        type F = unsafe extern "C" fn(Inst);
+        let f: F = f!(self.fmu, "fmi3FreeInstance" => F);
+        unsafe { f(self.c) }
+    }
+}
+
+fn instantiate_me(fmu: &Fmu3, sink: &Sink) -> Inst {
+    let inst: FInstME = f!(fmu, "fmi3InstantiateModelExchange" => FInstME);
+    let name = CString::new("me3").unwrap();
+    let token = CString::new(fmu.token.clone()).unwrap();
+    let env = sink as *const Sink as *mut c_void;
+    unsafe {
+        inst(
+            name.as_ptr(),
+            token.as_ptr(),
+            null(),
+            0,
+            1,
+            env,
+            Some(logger),
+        )
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum St {
+    Instantiated,
+    Init,
+    Event,
+    Ct,
+    Terminated,
+    Error,
+}
+use St::*;
+
+const STATES: [St; 6] = [Instantiated, Init, Event, Ct, Terminated, Error];
+
+/// FMI 3.0, sections 3.2 and 2.3. Columns: Instantiated, Initialization Mode, Event Mode,
+/// Continuous-Time Mode, Terminated, error (after fmi3Error only fmi3SetFMUState, fmi3Reset and
+/// fmi3FreeInstance remain, the layer's choice documented in the README).
+#[rustfmt::skip]
+const TABLE: &[(&str, [&str; 6])] = &[
+    //                                         inst init evnt cont term err
+    ("fmi3EnterInitializationMode",          ["x", "-", "-", "-", "-", "-"]),
+    ("fmi3ExitInitializationMode",           ["-", "x", "-", "-", "-", "-"]),
+    ("fmi3EnterEventMode",                   ["-", "-", "-", "x", "-", "-"]),
+    ("fmi3UpdateDiscreteStates",             ["-", "-", "x", "-", "-", "-"]),
+    ("fmi3EnterContinuousTimeMode",          ["-", "-", "x", "-", "-", "-"]),
+    ("fmi3CompletedIntegratorStep",          ["-", "-", "-", "x", "-", "-"]),
+    ("fmi3SetTime",                          ["-", "-", "x", "x", "-", "-"]),
+    ("fmi3SetContinuousStates",              ["-", "-", "-", "x", "-", "-"]),
+    ("fmi3GetContinuousStateDerivatives",    ["-", "x", "x", "x", "x", "-"]),
+    ("fmi3GetEventIndicators",               ["-", "x", "x", "x", "x", "-"]),
+    ("fmi3GetContinuousStates",              ["-", "x", "x", "x", "x", "-"]),
+    ("fmi3GetNominalsOfContinuousStates",    ["-", "x", "x", "x", "x", "-"]),
+    ("fmi3GetNumberOfContinuousStates",      ["x", "x", "x", "x", "x", "-"]),
+    ("fmi3GetNumberOfEventIndicators",       ["x", "x", "x", "x", "x", "-"]),
+    ("fmi3GetFloat64",                       ["-", "x", "x", "x", "x", "-"]),
+    ("fmi3GetFMUState",                      ["x", "x", "x", "x", "x", "-"]),
+    ("fmi3Terminate",                        ["-", "-", "x", "x", "-", "-"]),
+    ("fmi3Reset",                            ["x", "x", "x", "x", "x", "x"]),
+    ("fmi3DoStep",                           ["-", "-", "-", "-", "-", "-"]),
+    ("fmi3EnterStepMode",                    ["-", "-", "-", "-", "-", "-"]),
+];
+
+fn allowed(f: &str, st: St) -> bool {
+    let row = TABLE.iter().find(|r| r.0 == f).unwrap();
+    row.1[STATES.iter().position(|s| *s == st).unwrap()] == "x"
+}
+
+/// The standard's state after a successful call of `f` in `st`.
+fn next(f: &str, st: St) -> St {
+    match f {
+        "fmi3EnterInitializationMode" => Init,
+        "fmi3ExitInitializationMode" | "fmi3EnterEventMode" => Event,
+        "fmi3EnterContinuousTimeMode" => Ct,
+        "fmi3Terminate" => Terminated,
+        "fmi3Reset" => Instantiated,
+        _ => st,
+    }
+}
+
+/// The state of the instance, from the message of fmi3ActivateModelPartition (illegal in every
+/// state of these FMUs).
+fn probe(i: &I) -> St {
+    i.sink.clear();
+    type F = unsafe extern "C" fn(Inst, u32, f64) -> i32;
+    let f: F = f!(i.fmu, "fmi3ActivateModelPartition" => F);
+    assert_eq!(unsafe { f(i.c, 0, 0.0) }, ERROR);
+    let text = i.last_msg();
+    for (name, st) in [
+        ("state Instantiated", Instantiated),
+        ("state Initialization Mode", Init),
+        ("state Event Mode", Event),
+        ("state Continuous-Time Mode", Ct),
+        ("state Terminated", Terminated),
+        ("state error", Error),
+    ] {
+        if text.contains(&format!("{name})")) {
+            return st;
+        }
+    }
+    panic!("{}: no state in {text:?}", i.fmu.id)
+}
+
+/// Drive a fresh instance into `st`.
+fn reach(i: &I, st: St) {
+    match st {
+        Instantiated => {}
+        Init => assert_eq!(i.init(), OK),
+        Event => {
+            assert_eq!(i.init(), OK);
+            assert_eq!(i.call0("fmi3ExitInitializationMode"), OK);
+        }
+        Ct => i.start(),
+        Terminated => {
+            i.start();
+            assert_eq!(i.call0("fmi3Terminate"), OK);
+        }
+        Error => {
+            // A wrong number of states is an error of the importer.
+            i.start();
+            assert_eq!(i.vec("fmi3GetContinuousStates", i.fmu.nx + 1).0, ERROR);
+        }
+    }
+    assert_eq!(probe(i), st, "{}", i.fmu.id);
+}
+
+/// Call `f` with valid arguments.
+fn call(i: &I, f: &str) -> i32 {
+    let (nx, nz) = (i.fmu.nx, i.fmu.nz);
+    match f {
+        "fmi3EnterInitializationMode" => i.init(),
+        "fmi3UpdateDiscreteStates" => i.update().0,
+        "fmi3CompletedIntegratorStep" => {
+            let g: FCis = f!(i.fmu, f => FCis);
+            let (mut e, mut t) = (true, true);
+            let s = unsafe { g(i.c, 1, &mut e, &mut t) };
+            assert!(s != OK || (!e && !t));
+            s
+        }
+        "fmi3SetTime" => i.set_time(0.0),
+        "fmi3SetContinuousStates" => {
+            let (_, x) = i.vec("fmi3GetContinuousStates", nx);
+            i.set_x(&x)
+        }
+        "fmi3GetContinuousStateDerivatives"
+        | "fmi3GetContinuousStates"
+        | "fmi3GetNominalsOfContinuousStates" => i.vec(f, nx).0,
+        "fmi3GetEventIndicators" => i.vec(f, nz).0,
+        "fmi3GetNumberOfContinuousStates" | "fmi3GetNumberOfEventIndicators" => {
+            let g: FNum = f!(i.fmu, f => FNum);
+            let mut n = usize::MAX;
+            let s = unsafe { g(i.c, &mut n) };
+            if s == OK {
+                let want = if f.contains("Continuous") { nx } else { nz };
+                assert_eq!(n, want, "{}: {f}", i.fmu.id);
+            }
+            s
+        }
+        "fmi3GetFloat64" => {
+            let g: FGetF64 = f!(i.fmu, f => FGetF64);
+            let vr = i.fmu.vars.iter().find(|v| v.2 == "output").unwrap().1;
+            let mut x = 0.0;
+            unsafe { g(i.c, &vr, 1, &mut x, 1) }
+        }
+        "fmi3GetFMUState" => {
+            let g: FState = f!(i.fmu, f => FState);
+            let mut s = null_mut();
+            unsafe { g(i.c, &mut s) }
+        }
+        "fmi3DoStep" => {
+            type F = unsafe extern "C" fn(
+                Inst,
+                f64,
+                f64,
+                u8,
+                *mut bool,
+                *mut bool,
+                *mut bool,
+                *mut f64,
+            ) -> i32;
+            let g: F = f!(i.fmu, f => F);
+            let (mut a, mut b, mut c, mut d) = (false, false, false, 0.0);
+            unsafe { g(i.c, 0.0, 1e-3, 0, &mut a, &mut b, &mut c, &mut d) }
+        }
+        _ => i.call0(f),
+    }
+}
+
+#[test]
+fn call_order_matrix() {
+    let mut checked = 0;
+    for id in ME_FMUS {
+        let fmu = load(id);
+        for (f, _) in TABLE {
+            for st in STATES {
+                let i = I::me(&fmu);
+                reach(&i, st);
+                i.sink.clear();
+                let s = call(&i, f);
+                if allowed(f, st) {
+                    assert!(s == OK, "{id}: {f} in {st:?} gave {s}: {:?}", i.sink.take());
+                    assert_eq!(probe(&i), next(f, st), "{id}: {f} in {st:?}");
+                } else {
+                    assert_eq!(s, ERROR, "{id}: {f} in {st:?} must be refused");
+                    let m = i.last_msg();
+                    assert!(
+                        m.contains("Illegal call sequence"),
+                        "{id}: {f} in {st:?}: {m}"
+                    );
+                    assert_eq!(probe(&i), st, "{id}: {f} in {st:?} changed the state");
+                }
+                checked += 1;
+            }
+        }
+    }
+    println!("fmi3 ME call-order matrix: {checked} (function, state) pairs");
+}
+
+/// The Model Exchange functions on a co-simulation instance: illegal in every state it reaches.
+#[test]
+fn me_functions_refuse_co_simulation_instances() {
+    type FInstCS = unsafe extern "C" fn(
+        *const c_char,
+        *const c_char,
+        *const c_char,
+        u8,
+        u8,
+        u8,
+        u8,
+        *const u32,
+        usize,
+        *mut c_void,
+        Option<Logger3>,
+        *const c_void,
+    ) -> Inst;
+    for id in ME_FMUS {
+        let fmu = load(id);
+        for stage in 0..3 {
+            let sink = Box::<Sink>::default();
+            let make: FInstCS = f!(fmu, "fmi3InstantiateCoSimulation" => FInstCS);
+            let (name, token) = (
+                CString::new("cs").unwrap(),
+                CString::new(fmu.token.clone()).unwrap(),
+            );
+            let env = &*sink as *const Sink as *mut c_void;
+            let c = unsafe {
+                make(
+                    name.as_ptr(),
+                    token.as_ptr(),
+                    null(),
+                    0,
+                    1,
+                    0,
+                    0,
+                    null(),
+                    0,
+                    env,
+                    Some(logger),
+                    null(),
+                )
+            };
+            let i = I { fmu: &fmu, c, sink };
+            if stage >= 1 {
+                assert_eq!(i.init(), OK);
+            }
+            if stage == 2 {
+                assert_eq!(i.call0("fmi3ExitInitializationMode"), OK);
+            }
+            for f in [
+                "fmi3GetContinuousStates",
+                "fmi3GetContinuousStateDerivatives",
+                "fmi3GetEventIndicators",
+                "fmi3GetNominalsOfContinuousStates",
+                "fmi3GetNumberOfContinuousStates",
+                "fmi3EnterContinuousTimeMode",
+                "fmi3UpdateDiscreteStates",
+                "fmi3SetTime",
+            ] {
+                i.sink.clear();
+                assert_eq!(call(&i, f), ERROR, "{id}: {f} at stage {stage}");
+                assert!(i.last_msg().contains("Illegal call sequence"), "{id}: {f}");
+            }
+        }
+    }
+}
+
+#[test]
+fn co_simulation_only_fmus_refuse_model_exchange() {
+    for id in ["delay_pid", "motor_disc_rig"] {
+        let fmu = load(id);
+        assert_eq!((fmu.nx, fmu.nz), (0, 0));
+        let sink = Box::<Sink>::default();
+        assert!(instantiate_me(&fmu, &sink).is_null(), "{id}");
+        let m = sink.take();
+        assert!(
+            m.iter().any(|m| m
+                .text
+                .contains("fmi3InstantiateModelExchange: not supported")),
+            "{id}: {m:?}"
+        );
+    }
+}
+
+/// The FMI 2.0 Model Exchange instance of the same FMU (target/fmu/<id>.fmu).
+struct Me2 {
+    i: capi::Inst,
+    get_dx: unsafe extern "C" fn(fmi2Component, *mut f64, usize) -> fmi2Status,
+    get_z: unsafe extern "C" fn(fmi2Component, *mut f64, usize) -> fmi2Status,
+    set_x: unsafe extern "C" fn(fmi2Component, *const f64, usize) -> fmi2Status,
+    set_t: unsafe extern "C" fn(fmi2Component, f64) -> fmi2Status,
+}
+
+fn me2(id: &str) -> Me2 {
+    let fmu = capi::load(id);
+    let sink = Box::new(Sink::default());
+    let cb = capi::Callbacks {
+        logger: Some(capi::logger),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        env: &*sink as *const Sink as *mut c_void,
+    };
+    let (name, guid) = (
+        CString::new("me2").unwrap(),
+        CString::new(fmu.guid.as_str()).unwrap(),
+    );
+    let c = unsafe {
+        (fmu.api.fmi2Instantiate)(
+            name.as_ptr(),
+            fmi2ModelExchange,
+            guid.as_ptr(),
+            null(),
+            &cb,
+            fmi2False,
+            fmi2True,
+        )
+    };
+    assert!(!c.is_null(), "{id}: {:?}", sink.take());
+    let i = capi::Inst::adopt(fmu, c, sink);
+    macro_rules! sym {
+        ($n:literal) => {
+            unsafe { *fmu.lib.get(concat!($n, "\0").as_bytes()).unwrap() }
+        };
+    }
+    let m = Me2 {
+        i,
+        get_dx: sym!("fmi2GetDerivatives"),
+        get_z: sym!("fmi2GetEventIndicators"),
+        set_x: sym!("fmi2SetContinuousStates"),
+        set_t: sym!("fmi2SetTime"),
+    };
+    type E = unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status;
+    let nds: E = sym!("fmi2NewDiscreteStates");
+    type F = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+    let ect: F = sym!("fmi2EnterContinuousTimeMode");
+    assert_eq!(m.i.setup(0.0), fmi2OK);
+    assert_eq!(m.i.enter_init(), fmi2OK);
+    assert_eq!(m.i.exit_init(), fmi2OK);
+    let mut info = std::mem::MaybeUninit::<fmi2EventInfo>::uninit();
+    assert_eq!(unsafe { nds(m.i.c, info.as_mut_ptr()) }, fmi2OK);
+    assert_eq!(unsafe { ect(m.i.c) }, fmi2OK);
+    m
+}
+
+/// The continuous inputs driven in [`derivatives_equal_fmi2`], with values in their ranges.
+fn driven(id: &str) -> &'static [(&'static str, [f64; 3])] {
+    match id {
+        "muscle" => &[("u", [0.2, 0.6, 0.95]), ("l_MTC", [0.33, 0.34, 0.345])],
+        "pendulum" => &[("tau", [1.0, -2.0, 5.0]), ("F_flexor", [0.0, 100.0, 300.0])],
+        _ => &[("activation", [0.3, 0.8, 1.0]), ("F_ext", [2.0, 5.0, 8.0])],
+    }
+}
+
+#[test]
+fn derivatives_equal_fmi2() {
+    let mut points = 0;
+    for id in ME_FMUS {
+        let fmu = load(id);
+        let three = I::me(&fmu);
+        three.start();
+        let two = me2(id);
+        let (_, x0) = three.vec("fmi3GetContinuousStates", fmu.nx);
+        for k in 0..3 {
+            for (t, scale) in [(0.0, 1.0), (0.25, 1.001), (0.7, 0.999), (1.3, 1.002)] {
+                let x: Vec<f64> = x0.iter().map(|v| v * scale).collect();
+                assert_eq!(three.set_time(t), OK);
+                assert_eq!(unsafe { (two.set_t)(two.i.c, t) }, fmi2OK);
+                for (name, vals) in driven(id) {
+                    assert_eq!(three.set(name, vals[k]), OK, "{id}: {name}");
+                    assert_eq!(two.i.set(name, vals[k]), fmi2OK, "{id}: {name}");
+                }
+                assert_eq!(three.set_x(&x), OK);
+                assert_eq!(unsafe { (two.set_x)(two.i.c, x.as_ptr(), x.len()) }, fmi2OK);
+                let (s, dx3) = three.vec("fmi3GetContinuousStateDerivatives", fmu.nx);
+                let (s2, z3) = three.vec("fmi3GetEventIndicators", fmu.nz);
+                let mut dx2 = vec![f64::NAN; fmu.nx];
+                let mut z2 = vec![f64::NAN; fmu.nz];
+                let s3 = unsafe { (two.get_dx)(two.i.c, dx2.as_mut_ptr(), fmu.nx) };
+                let s4 = unsafe { (two.get_z)(two.i.c, z2.as_mut_ptr(), fmu.nz) };
+                assert_eq!((s, s2, s3, s4), (OK, OK, fmi2OK, fmi2OK), "{id} t = {t}");
+                let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(&dx3),
+                    bits(&dx2),
+                    "{id}: derivatives at t = {t}, x = {x:?}"
+                );
+                assert_eq!(
+                    bits(&z3),
+                    bits(&z2),
+                    "{id}: event indicators at t = {t}, x = {x:?}"
+                );
+                // The indicator variables give the same values.
+                let f: FGetF64 = f!(fmu, "fmi3GetFloat64" => FGetF64);
+                let vrs: Vec<u32> = fmu
+                    .vars
+                    .iter()
+                    .filter(|v| v.0.starts_with("z_"))
+                    .map(|v| v.1)
+                    .collect();
+                let mut zv = vec![f64::NAN; vrs.len()];
+                assert_eq!(
+                    unsafe { f(three.c, vrs.as_ptr(), vrs.len(), zv.as_mut_ptr(), zv.len()) },
+                    OK
+                );
+                assert_eq!(bits(&zv), bits(&z3), "{id}");
+                points += 1;
+            }
+        }
+    }
+    println!(
+        "fmi3 ME derivatives and event indicators bit-identical to FMI 2.0 at {points} points"
+    );
+}
+
+#[test]
+fn fmu_states_work_in_continuous_time_mode() {
+    for id in ME_FMUS {
+        let fmu = load(id);
+        let i = I::me(&fmu);
+        i.start();
+        assert_eq!(i.set_time(0.1), OK);
+        let (_, x0) = i.vec("fmi3GetContinuousStates", fmu.nx);
+        let (_, d0) = i.vec("fmi3GetContinuousStateDerivatives", fmu.nx);
+        let get: FState = f!(fmu, "fmi3GetFMUState" => FState);
+        let set: FSetState = f!(fmu, "fmi3SetFMUState" => FSetState);
+        let mut s = null_mut();
+        assert_eq!(unsafe { get(i.c, &mut s) }, OK);
+        let x1: Vec<f64> = x0.iter().map(|v| v * 1.01).collect();
+        assert_eq!(i.set_time(0.2), OK);
+        assert_eq!(i.set_x(&x1), OK);
+        assert_eq!(i.vec("fmi3GetContinuousStates", fmu.nx).1, x1, "{id}");
+        assert_eq!(unsafe { set(i.c, s) }, OK);
+        assert_eq!(probe(&i), Ct);
+        let (_, x) = i.vec("fmi3GetContinuousStates", fmu.nx);
+        let (_, d) = i.vec("fmi3GetContinuousStateDerivatives", fmu.nx);
+        assert_eq!((x, d), (x0, d0), "{id}");
+        // Serialized and restored into a fresh ME instance.
+        type FSize = unsafe extern "C" fn(Inst, *mut c_void, *mut usize) -> i32;
+        type FSer = unsafe extern "C" fn(Inst, *mut c_void, *mut u8, usize) -> i32;
+        type FDe = unsafe extern "C" fn(Inst, *const u8, usize, *mut *mut c_void) -> i32;
+        let (size, ser, de): (FSize, FSer, FDe) = (
+            f!(fmu, "fmi3SerializedFMUStateSize" => FSize),
+            f!(fmu, "fmi3SerializeFMUState" => FSer),
+            f!(fmu, "fmi3DeserializeFMUState" => FDe),
+        );
+        let mut n = 0;
+        assert_eq!(unsafe { size(i.c, s, &mut n) }, OK);
+        let mut blob = vec![0u8; n];
+        assert_eq!(unsafe { ser(i.c, s, blob.as_mut_ptr(), n) }, OK);
+        let j = I::me(&fmu);
+        let mut s2 = null_mut();
+        assert_eq!(unsafe { de(j.c, blob.as_ptr(), n, &mut s2) }, OK);
+        assert_eq!(unsafe { set(j.c, s2) }, OK);
+        assert_eq!(probe(&j), Ct);
+        assert_eq!(
+            j.vec("fmi3GetContinuousStateDerivatives", fmu.nx).1,
+            i.vec("fmi3GetContinuousStateDerivatives", fmu.nx).1
+        );
+    }
+}
+
+#[test]
+fn the_pendulum_topple_terminates_the_simulation() {
+    let fmu = load("pendulum");
+    let i = I::me(&fmu);
+    i.start();
+    let (_, z) = i.vec("fmi3GetEventIndicators", 1);
+    assert!(z[0] > 0.0);
+    let topple = i.get("topple_angle");
+    assert_eq!(i.set_time(1.0), OK);
+    assert_eq!(i.set_x(&[topple + 1e-3, 0.5]), OK);
+    let (_, z) = i.vec("fmi3GetEventIndicators", 1);
+    assert!(z[0] < 0.0, "{z:?}");
+    assert_eq!(i.call0("fmi3EnterEventMode"), OK);
+    i.sink.clear();
+    assert_eq!(i.update(), (OK, true));
+    assert!(i
+        .sink
+        .take()
+        .iter()
+        .any(|m| m.text.contains("simulation terminated at t = 1")));
+    type FGetB = unsafe extern "C" fn(Inst, *const u32, usize, *mut u8, usize) -> i32;
+    let g: FGetB = f!(fmu, "fmi3GetBoolean" => FGetB);
+    let root = capi::root().join("modelDescription/fmi3/pendulum.xml");
+    let xml = std::fs::read_to_string(root).unwrap();
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let vr: u32 = doc
+        .descendants()
+        .find(|n| n.attribute("name") == Some("toppled"))
+        .and_then(|n| n.attribute("valueReference"))
+        .unwrap()
+        .parse()
+        .unwrap();
+    let mut b = 0u8;
+    assert_eq!(unsafe { g(i.c, &vr, 1, &mut b, 1) }, OK);
+    assert_eq!(b, 1);
+    assert_eq!(i.call0("fmi3Terminate"), OK);
+    assert_eq!(probe(&i), Terminated);
+}
+
+/// Random calls of the ME functions and the shared ones, each status checked against the state
+/// machine of [`TABLE`] (the model's state is compared with [`probe`] after every call).
+#[test]
+fn fuzz() {
+    let calls: u64 = std::env::var("FMI3_ME_FUZZ_CALLS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(10_000);
+    let fns: Vec<&str> = TABLE.iter().map(|r| r.0).collect();
+    let mut statuses = [0u64; 5];
+    for id in ME_FMUS {
+        let fmu = load(id);
+        let mut rng = capi::Rng(0x2545_f491_4f6c_dd1d ^ u64::from(crc32fast::hash(id.as_bytes())));
+        let mut i = I::me(&fmu);
+        let mut st = Instantiated;
+        let mut t = 0.0;
+        for _ in 0..calls {
+            let f = fns[rng.below(fns.len())];
+            let bad = rng.chance(0.15);
+            let (nx, nz) = (fmu.nx, fmu.nz);
+            let n = |want: usize, rng: &mut capi::Rng| {
+                if bad && rng.chance(0.5) {
+                    want + 1
+                } else {
+                    want
+                }
+            };
+            let s = match f {
+                "fmi3SetTime" => {
+                    t += rng.range(0.0, 0.01);
+                    i.set_time(if bad { f64::NAN } else { t })
+                }
+                "fmi3SetContinuousStates" => {
+                    let (_, x) = i.vec("fmi3GetContinuousStates", nx);
+                    let x: Vec<f64> = x
+                        .iter()
+                        .map(|v| {
+                            if bad && rng.chance(0.5) {
+                                f64::INFINITY
+                            } else {
+                                v * rng.range(0.98, 1.02)
+                            }
+                        })
+                        .collect();
+                    let g: FSetX = f!(fmu, f => FSetX);
+                    let len = n(nx, &mut rng);
+                    let p = if bad && rng.chance(0.3) {
+                        null()
+                    } else {
+                        x.as_ptr()
+                    };
+                    if len > x.len() && !p.is_null() {
+                        i.set_x(&x[..]) // never read past the array
+                    } else {
+                        unsafe { g(i.c, p, len) }
+                    }
+                }
+                "fmi3GetContinuousStateDerivatives"
+                | "fmi3GetContinuousStates"
+                | "fmi3GetNominalsOfContinuousStates"
+                | "fmi3GetEventIndicators" => {
+                    let want = if f == "fmi3GetEventIndicators" {
+                        nz
+                    } else {
+                        nx
+                    };
+                    let g: FVec = f!(fmu, f => FVec);
+                    let len = n(want, &mut rng);
+                    let mut v = vec![0.0; len];
+                    let p = if bad && rng.chance(0.3) {
+                        null_mut()
+                    } else {
+                        v.as_mut_ptr()
+                    };
+                    unsafe { g(i.c, p, len) }
+                }
+                "fmi3UpdateDiscreteStates" if bad => {
+                    let g: FUpd = f!(fmu, f => FUpd);
+                    let mut b = false;
+                    unsafe { g(i.c, &mut b, null_mut(), &mut b, &mut b, &mut b, null_mut()) }
+                }
+                "fmi3GetNumberOfContinuousStates" | "fmi3GetNumberOfEventIndicators" if bad => {
+                    let g: FNum = f!(fmu, f => FNum);
+                    unsafe { g(i.c, null_mut()) }
+                }
+                "fmi3Reset" | "fmi3EnterInitializationMode" => {
+                    t = 0.0;
+                    call(&i, f)
+                }
+                _ => call(&i, f),
+            };
+            assert!((0..=4).contains(&s), "{id}: {f} gave {s}");
+            statuses[s as usize] += 1;
+            let msg = i.last_msg();
+            assert!(!msg.contains("panic"), "{id}: {msg}");
+            if !allowed(f, st) {
+                assert_eq!(s, ERROR, "{id}: {f} in {st:?}");
+                assert!(
+                    msg.contains("Illegal call sequence"),
+                    "{id}: {f} in {st:?}: {msg}"
+                );
+            } else if s <= 1 {
+                st = next(f, st);
+            } else if s == ERROR {
+                st = Error;
+            }
+            assert_eq!(probe(&i), st, "{id}: after {f} (status {s})");
+            if rng.chance(0.002) {
+                i = I::me(&fmu);
+                st = Instantiated;
+                t = 0.0;
+            }
+        }
+    }
+    println!("fmi3 ME fuzz: {} calls over {} FMUs, statuses OK/Warning/Discard/Error/Fatal = {statuses:?}", calls * 3, ME_FMUS.len());
+    assert_eq!(statuses[4], 0, "no call may be fatal");
+}
