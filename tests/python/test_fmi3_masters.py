@@ -11,6 +11,7 @@ import subprocess
 import sys
 
 import pytest
+from fmpy import read_model_description
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "scripts"))
@@ -138,9 +139,12 @@ def test_fmi3_units_come_from_the_declared_types_like_fmi2():
         except Exception:
             two.close()
             raise
+        # FMI 3.0 has `time` and, with Model Exchange, the event indicators as variables too.
+        md = read_model_description(str(fmu / "fmi3" / path.name))
+        only3 = {"time"} | {u.variable.name for u in md.eventIndicators}
         try:
             assert {n: v.unit for n, v in two.vars.items()} == \
-                {n: v.unit for n, v in three.vars.items() if n != "time"}, path.name
+                {n: v.unit for n, v in three.vars.items() if n not in only3}, path.name
             assert any(v.unit for v in three.vars.values()), path.name
         finally:
             two.close()
