@@ -18,10 +18,12 @@
 //! - get/set/free FMU state, and serialization in a versioned, checksummed format holding model
 //!   data only (no pointers); a foreign or truncated blob is rejected with fmi2Error;
 //! - variable communication step sizes, `fmi2Reset`, and the co-simulation status queries;
-//! - FMI 2.0 Model Exchange for a model that declares [`FmuModel::MODEL_EXCHANGE`] (its states,
-//!   derivative variables and event indicators, [`me`]): the ME state machine ([`machine_me`]),
-//!   the ME functions ([`api_me`]) and the `<ModelExchange>` parts of the modelDescription
-//!   ([`xml_me`]), in the same binary and modelDescription as co-simulation.
+//! - FMI 2.0 and FMI 3.0 Model Exchange for a model that declares [`FmuModel::MODEL_EXCHANGE`]
+//!   (its states, derivative variables and event indicators, [`me`]): the ME state machines
+//!   ([`machine_me`], [`machine3`]), the ME functions of both versions (one body each,
+//!   [`api_me`]; thin FMI 3.0 wrappers in [`api3`]) and the `<ModelExchange>` parts of the
+//!   modelDescriptions ([`xml_me`], [`xml3_me`]), in the same binary and modelDescription as
+//!   co-simulation.
 //!
 //! Modules: [`machine`] (states and per-function masks), `log` (categories, [`Log`], the instance's
 //! logger), `state` (the [`RunState`] an FMU state snapshots, and its serialized form), `instance`,
@@ -143,8 +145,9 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + 'static {
         Ok(())
     }
 
-    /// FMI 2.0 Model Exchange ([`me`]): the continuous states and event indicators. `None` (the
-    /// default): co-simulation only, fmi2Instantiate refuses fmi2ModelExchange. With `Some`, the
+    /// Model Exchange of FMI 2.0 and 3.0 ([`me`]): the continuous states and event indicators.
+    /// `None` (the default): co-simulation only, fmi2Instantiate refuses fmi2ModelExchange and
+    /// fmi3InstantiateModelExchange returns NULL. With `Some`, the
     /// model implements the `me_*` methods below; the layer calls [`FmuModel::initialize`] in
     /// Initialization Mode as for co-simulation, then `me_evaluate`.
     const MODEL_EXCHANGE: Option<me::MeSpec> = None;

@@ -84,7 +84,7 @@ pub const MASK_GET: u32 = INITIALIZATION_MODE
     | INTERMEDIATE_UPDATE_MODE
     | CONTINUOUS_TIME_MODE
     | TERMINATED;
-/// In Continuous-Time Mode only continuous inputs ([`crate::api::values`]).
+/// In Continuous-Time Mode only continuous inputs (`crate::api::values`).
 pub const MASK_SET: u32 = INSTANTIATED
     | INITIALIZATION_MODE
     | EVENT_MODE

@@ -1,4 +1,4 @@
-//! The FMI 3.0 functions (co-simulation, and Model Exchange in [`me`] over the shared bodies of
+//! The FMI 3.0 functions (co-simulation, and Model Exchange in `me` over the shared bodies of
 //! [`crate::api_me`]), generic over the model, on the same instance, state,
 //! checks, logging and status escalation as the FMI 2.0 functions of [`crate::api`]: the shared
 //! bodies take the version's [`crate::machine::Version`] and masks of [`crate::machine3`].

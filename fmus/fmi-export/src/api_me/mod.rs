@@ -1,11 +1,11 @@
 //! The Model Exchange functions of both FMI versions (FMI 2.0, chapter 3; FMI 3.0, chapter 3),
 //! generic over the model: one body per function, with the version's names, masks and
-//! [`crate::machine::Version`] in a [`Kit`] ([`fmi2`] has FMI 2.0's, `crate::api3::me` FMI
+//! [`crate::machine::Version`] in a `Kit` (`fmi2` has FMI 2.0's, `crate::api3::me` FMI
 //! 3.0's; the state machines are [`crate::machine_me`] and [`crate::machine3`]).
 //! [`crate::export_fmu!`] wraps each in a `#[no_mangle] extern "C"` function. They run through
 //! `api::with_in` like the co-simulation functions: the same pointer and call-order checks,
 //! logging and status escalation; a Model Exchange function called on a co-simulation instance is
-//! an illegal call sequence whatever the state ([`with_me`]). Each `unsafe fn` here has the
+//! an illegal call sequence whatever the state (`with_me`). Each `unsafe fn` here has the
 //! contract of the FMI function of the same name (the pointers are null or valid arrays of the
 //! given length, the instance is one of this layer's).
 //!
