@@ -181,6 +181,12 @@ UPRIGHT = ("settled", "growing")
 PEAK_NORM = (0.05, 30.0)  # deg, log colour scale of the peak |beta| (30 deg: the topple angle)
 
 
+def half_cell(v) -> float:
+    """Half the spacing of a sorted grid axis, for the image extent; 0.5 on an axis of one value
+    (a partial map of one row or column)."""
+    return (v[1] - v[0]) / 2 if len(v) > 1 else 0.5
+
+
 def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
     """grid[(x, y)] = (status, t_end, peak). Colour: peak |beta| (deg, log) of the settled cells
     (viridis) and of the growing ones (orange-red, marked x), grey where toppled, black where failed.
@@ -202,8 +208,7 @@ def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
             elif st == "growing":
                 G[i, j] = max(math.degrees(p), PEAK_NORM[0])
             T[i, j] = {"settled": 0, "growing": 0, "toppled": 1, "failed": 2}.get(st, 3)
-    dx = (xs[1] - xs[0]) / 2 if len(xs) > 1 else 0.5
-    dy = (ys[1] - ys[0]) / 2 if len(ys) > 1 else 0.5
+    dx, dy = half_cell(xs), half_cell(ys)
     ext = [xs[0] - dx, xs[-1] + dx, ys[0] - dy, ys[-1] + dy]
     cat = mcolors.ListedColormap(["white", "0.6", "black", "white"])
     ax.imshow(T, origin="lower", extent=ext, aspect="auto", cmap=cat, vmin=-0.5, vmax=3.5, interpolation="nearest")
@@ -392,6 +397,9 @@ def claims_4_5(out, gains, plt):
         keys = sorted({(k[2], k[3]) for k in idx if k[0] == plane})
         kps = sorted({k[0] for k in keys})
         kds = sorted({k[1] for k in keys})
+        if not keys:
+            ax.set_title(f"{plane}: no cell has both actuators yet", fontsize=8)
+            continue
         Z = np.full((len(kds), len(kps)), np.nan)
         for (x, y) in keys:
             o = [idx.get((plane, p, x, y), {}) for _, p in PERTS]
@@ -400,7 +408,7 @@ def claims_4_5(out, gains, plt):
             m_all = all(better(d["muscles"], d["torque"]) for d in o)
             t_all = all(better(d["torque"], d["muscles"]) for d in o)
             Z[kds.index(y), kps.index(x)] = 2 if m_all else (0 if t_all else 1)
-        dx, dy = (kps[1] - kps[0]) / 2, (kds[1] - kds[0]) / 2
+        dx, dy = half_cell(kps), half_cell(kds)
         import matplotlib.colors as mcolors
         ax.imshow(Z, origin="lower", aspect="auto", extent=[kps[0] - dx, kps[-1] + dx, kds[0] - dy, kds[-1] + dy],
                   cmap=mcolors.ListedColormap(["tab:blue", "0.85", "tab:orange"]), vmin=-0.5, vmax=2.5, interpolation="nearest")

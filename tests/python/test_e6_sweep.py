@@ -270,3 +270,22 @@ def test_resume_recomputes_the_status_alike(hill, tmp_path):
     assert d["computed"] == n_up
     got = rows(out)
     assert {k: r["status"] for k, r in got.items()} == {k: r["status"] for k, r in rows_ref.items()}
+
+
+def test_maps_draw_a_partial_map_of_one_row(hill, tmp_path):
+    # An interrupted E6 run leaves partial maps: here one Kp value (one column) and one Kd value
+    # (one row) per actuator. `e6.py maps` draws them and writes e6_maps.md instead of failing.
+    out = tmp_path / "e6"
+    out.mkdir()
+    for act, kp in (("torque", [500.0]), ("muscles", [1.0])):
+        f = small(tmp_path, f"one_{act}", act, 0.3, {"ctrl.Kp": kp, "ctrl.Kd": [0.0]})
+        rust_sweep(hill, f, out / f"e6_gains_{act}.csv", "--threads", "2")
+    # A current agreement file, so that `maps` does not run `hill e6-theory` on the full grids (1 min).
+    (out / "e6_agreement.md").write_text("(linear analysis not run in this test)\n")
+    p = subprocess.run([sys.executable, str(ROOT / "scripts" / "e6.py"), "maps", "--results", str(out)],
+                       capture_output=True, text=True, env={**os.environ, "MPLBACKEND": "Agg"})
+    assert p.returncode == 0, p.stderr
+    for stem in ("e6_gains_torque", "e6_gains_muscles", "e6_claims_4_5"):
+        assert (out / f"{stem}.png").stat().st_size > 10_000, stem
+    md = (out / "e6_maps.md").read_text()
+    assert "**Claim 4**" in md and "**Claim 5**" in md
