@@ -103,6 +103,25 @@ enum Cmd {
         file: PathBuf,
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// Integrate the FMUs that offer FMI 2.0 Model Exchange as one coupled ODE (Dormand-Prince
+        /// 5(4), error-controlled, with state and time events) instead of co-simulating them; the
+        /// output points are the file's `step`. Every instance must offer Model Exchange except
+        /// those given with --sampled.
+        #[arg(long)]
+        monolithic: bool,
+        /// With --monolithic: an instance stepped as co-simulation at the output points (its
+        /// outputs held between them, see --hold) instead of being part of the ODE, e.g. the
+        /// `delay_pid` controller. Repeat for several.
+        #[arg(long, value_name = "INSTANCE", requires = "monolithic")]
+        sampled: Vec<String>,
+        /// With --monolithic: relative tolerance of the solver (atol 1e-12 times the nominals).
+        #[arg(long, default_value_t = 1e-10, requires = "monolithic")]
+        rtol: f64,
+        /// With --monolithic: how the sampled instances' outputs reach the ODE between two
+        /// output points: `linear` (from the value at t_n to the value at t_n + h) or `constant`
+        /// (the value at t_n + h).
+        #[arg(long, default_value = "linear", value_parser = parse_hold, requires = "monolithic")]
+        hold: hill_cosim::master::monolithic::Hold,
     },
     /// Run the sweep points of an experiment file in parallel (E6); results appended per point to
     /// a CSV (default `<out>/<name>.csv`), a restarted sweep skips the points already there.
@@ -165,6 +184,15 @@ enum Cmd {
         #[arg(long)]
         out: Option<PathBuf>,
     },
+}
+
+/// `linear` or `constant`.
+fn parse_hold(s: &str) -> Result<hill_cosim::master::monolithic::Hold, String> {
+    match s {
+        "linear" => Ok(hill_cosim::master::monolithic::Hold::Linear),
+        "constant" => Ok(hill_cosim::master::monolithic::Hold::Constant),
+        _ => Err(format!("\"{s}\": give linear or constant")),
+    }
 }
 
 /// `2`, `2.0`, `3` or `3.0`.
@@ -286,8 +314,26 @@ fn main() -> Result<()> {
                 hill_cosim::stability::e6maps::run(Path::new("."), &results, &opt)?
             );
         }
-        Cmd::Run { file, out } => {
-            for path in hill_cosim::experiments::run_file(&file, fmu_dir, &out)? {
+        Cmd::Run {
+            file,
+            out,
+            monolithic,
+            sampled,
+            rtol,
+            hold,
+        } => {
+            let written = if monolithic {
+                let opts = hill_cosim::master::monolithic::Options {
+                    sampled,
+                    rtol,
+                    hold,
+                    ..Default::default()
+                };
+                hill_cosim::experiments::run_file_monolithic(&file, fmu_dir, &out, opts)?
+            } else {
+                hill_cosim::experiments::run_file(&file, fmu_dir, &out)?
+            };
+            for path in written {
                 println!("{}", path.display());
             }
         }

@@ -431,13 +431,15 @@ pub fn robustness_on(
 
 /// What [`run`] returns: the Markdown, the calibration, the 20 s verdicts on claims 3-5, the same
 /// verdicts at the calibration of every moment arm of the grid (the robustness check), and the
-/// verdicts by stability ([`super::e5_verdict`]).
+/// verdicts by stability ([`super::e5_verdict`]), and the report's section on the two references
+/// of the coupling error ([`super::e5_mono::section`]).
 pub type Outcome = (
     String,
     Calibration,
     Claims,
     Vec<(Calibration, Claims)>,
     super::e5_verdict::Decided,
+    String,
 );
 
 /// Run E5 and write its outputs; returns the Markdown, the calibration and the verdicts on claims 3-5.
@@ -456,6 +458,14 @@ pub fn run(
         None,
     )?;
     let results = simulate(root, fmu_dir, &cal, progress)?;
+    let monos = super::e5_mono::simulate(root, fmu_dir)?;
+    if monos.len() != results.len() {
+        return Err(anyhow!(
+            "{} monolithic runs for {} cases",
+            monos.len(),
+            results.len()
+        ));
+    }
     // Traces.
     for r in &results {
         let stem = format!(
@@ -491,6 +501,9 @@ pub fn run(
         "reference_peak_abs_beta_deg",
         "coupling_error_deg",
         "coupling_error_pct_of_peak",
+        "monolithic_toppled_at_s",
+        "coupling_error_vs_monolithic_deg",
+        "coupling_error_vs_monolithic_pct_of_peak",
     ]);
     let mut md = String::new();
     let _ = writeln!(
@@ -504,11 +517,13 @@ pub fn run(
          {:.0} N m, stim_gain = {:.5} (muscle Kp = 1 has the static torque gain of torque Kp = 500 N m/rad).\n",
         cal.r_moment, cal.x0, cal.u0, cal.l_mtc0, cal.stiffness, cal.stiffness / cal.gravity_stiffness, cal.torque_per_stimulation, cal.stim_gain
     );
-    let _ = writeln!(md, "| actuator | controller | perturbation | toppled at [s] | peak abs beta [deg] | RMS beta [deg] | reference peak [deg] | coupling error [deg] | of peak |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(md, "| actuator | controller | perturbation | toppled at [s] | peak abs beta [deg] | RMS beta [deg] | reference peak [deg] | coupling error [deg] | of peak | vs monolithic FMUs [deg] | of peak |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
     let mut worst_pct: f64 = 0.0;
-    for r in &results {
+    for (r, mono) in results.iter().zip(&monos) {
         let ce = r.coupling_error();
+        let cm = super::e5_mono::coupling_error(&r.cosim, mono);
+        let pm = 100.0 * cm / mono.peak_abs().max(1e-300);
         let pct = 100.0 * ce / r.reference.peak_abs().max(1e-300);
         worst_pct = worst_pct.max(pct);
         let topple = r
@@ -525,10 +540,14 @@ pub fn run(
             format!("{:.6}", r.reference.peak_abs().to_degrees()),
             format!("{:.3e}", ce.to_degrees()),
             format!("{pct:.3}"),
+            mono.toppled_at
+                .map_or("-".to_string(), |t| format!("{t:.6}")),
+            format!("{:.3e}", cm.to_degrees()),
+            format!("{pm:.2e}"),
         ]);
         let _ = writeln!(
             md,
-            "| {:?} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.2e} | {:.2} % |",
+            "| {:?} | {} | {} | {} | {:.3} | {:.3} | {:.3} | {:.2e} | {:.2} % | {:.2e} | {:.1e} % |",
             r.actuator,
             r.mode,
             r.perturbation,
@@ -537,7 +556,9 @@ pub fn run(
             r.cosim.rms().to_degrees(),
             r.reference.peak_abs().to_degrees(),
             ce.to_degrees(),
-            pct
+            pct,
+            cm.to_degrees(),
+            pm
         );
     }
     write_atomic(out, "e5_table.csv", &csv.into_bytes())?;
@@ -684,7 +705,8 @@ pub fn run(
     super::e5_fig4::write(out, &results, &tilts, &cal)?;
     let _ = writeln!(md, "\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", super::e5_status::LONG_STOP);
     write_atomic(out, "e5_fig4.md", md.as_bytes())?;
-    Ok((md, cal, c, rob, decided))
+    let mono_md = super::e5_mono::section(&results, &monos);
+    Ok((md, cal, c, rob, decided, mono_md))
 }
 
 #[cfg(test)]

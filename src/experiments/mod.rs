@@ -8,15 +8,18 @@ pub mod e5;
 pub mod e5_calgrid;
 pub mod e5_delay;
 pub mod e5_fig4;
+pub mod e5_mono;
 pub mod e5_status;
 pub mod e5_verdict;
 pub mod figures;
 pub mod muscle_curves;
 pub mod report;
 
-use crate::master::{Loaded, Prepared};
+use crate::master::monolithic::{Monolithic, Options};
+use crate::master::{Loaded, Prepared, RunResult, Value};
 use crate::output::write_atomic;
 use anyhow::Result;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 /// Run every point of an experiment file and write one CSV per run (`<name>[_<k>].csv`); a run
@@ -25,12 +28,36 @@ pub fn run_file(file: &Path, fmu_dir: &Path, out: &Path) -> Result<Vec<PathBuf>>
     let loaded = Loaded::from_file(file)?;
     let name = loaded.exp.name.clone();
     let prep = Prepared::new(loaded, fmu_dir)?;
-    let points = prep.points();
+    write_runs(&name, &prep.points(), out, |set| prep.run(set))
+}
+
+/// [`run_file`] in the monolithic mode ([`crate::master::monolithic`]): the same CSV files, with
+/// the Model Exchange FMUs integrated as one ODE and the instances of `opts.sampled` stepped as
+/// co-simulation at the output points.
+pub fn run_file_monolithic(
+    file: &Path,
+    fmu_dir: &Path,
+    out: &Path,
+    opts: Options,
+) -> Result<Vec<PathBuf>> {
+    let loaded = Loaded::from_file(file)?;
+    let name = loaded.exp.name.clone();
+    let points = loaded.exp.points();
+    let mono = Monolithic::new(loaded, fmu_dir, opts)?;
+    write_runs(&name, &points, out, |set| mono.run(set))
+}
+
+fn write_runs(
+    name: &str,
+    points: &[(String, BTreeMap<String, Value>)],
+    out: &Path,
+    run: impl Fn(&BTreeMap<String, Value>) -> Result<RunResult>,
+) -> Result<Vec<PathBuf>> {
     let mut written = Vec::new();
     for (k, (_case, set)) in points.iter().enumerate() {
-        let r = prep.run(set)?;
+        let r = run(set)?;
         let stem = if points.len() == 1 {
-            name.clone()
+            name.to_string()
         } else {
             format!("{name}_{k}")
         };

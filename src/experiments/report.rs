@@ -49,7 +49,7 @@ pub fn reproduce(
         fmu_dir,
         out,
     )?;
-    let (e5_md, cal, claims, rob, decided) = super::e5::run(root, fmu_dir, out, progress)?;
+    let (e5_md, cal, claims, rob, decided, mono_md) = super::e5::run(root, fmu_dir, out, progress)?;
     progress("E5 calibration grid and literal gains");
     let (grid_md, grid_csv, choices) = super::e5_calgrid::run(&cal, &decided)?;
     write_atomic(out, "e5_calibration_grid.csv", &grid_csv.into_bytes())?;
@@ -173,7 +173,7 @@ pub fn reproduce(
          muscle is linearized on its concentric and on its eccentric side, and the verdict is \
          the worst of the branch combinations.\n\n{stability}"
     );
-    for section in [&e1, &e2, &e3_md, &e4_md, &e5_md] {
+    for section in [&e1, &e2, &e3_md, &e4_md, &e5_md, &mono_md] {
         md.push_str(section);
         md.push('\n');
     }

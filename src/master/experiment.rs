@@ -165,6 +165,33 @@ pub struct Experiment {
     pub variable_step: Option<VariableStep>,
 }
 
+impl Experiment {
+    /// Every run of the experiment: cases (or one unnamed case) times the sweep's cartesian
+    /// product (the runs of [`super::Prepared::points`], in the same order).
+    pub fn points(&self) -> Vec<(String, BTreeMap<String, Value>)> {
+        let mut points: Vec<(String, BTreeMap<String, Value>)> = if self.cases.is_empty() {
+            vec![(String::new(), BTreeMap::new())]
+        } else {
+            self.cases
+                .iter()
+                .map(|c| (c.name.clone(), c.set.clone()))
+                .collect()
+        };
+        for (var, values) in &self.sweep {
+            let mut next = Vec::new();
+            for (name, set) in &points {
+                for v in values {
+                    let mut s = set.clone();
+                    s.insert(var.clone(), v.clone());
+                    next.push((name.clone(), s));
+                }
+            }
+            points = next;
+        }
+        points
+    }
+}
+
 /// Settings of the variable-step master.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -1,10 +1,12 @@
 //! The co-simulation master: experiment files, FMU checks, and fixed-step Jacobi / Gauss-Seidel
 //! coupling of FMI 2.0 and FMI 3.0 co-simulation FMUs (FMI 2.0 imported through the `fmi` crate,
-//! FMI 3.0 through the `fmi-sys` bindings, [`fmi3`]; one interface over both, [`slave`]).
+//! FMI 3.0 through the `fmi-sys` bindings, [`fmi3`]; one interface over both, [`slave`]), and the
+//! monolithic mode over the FMI 2.0 Model Exchange FMUs, [`monolithic`].
 
 pub mod experiment;
 pub mod fmi3;
 pub mod fmu;
+pub mod monolithic;
 pub mod sim;
 pub mod slave;
 

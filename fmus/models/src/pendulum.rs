@@ -59,12 +59,19 @@ fmi_export::variables! {
     DER_OMEGA = real("der(omega)", Local, "rad/s2", 0.0, "Angular acceleration theta'' = (m g h_COG sin(theta) + tau + r_moment (F_flexor - F_extensor)) / J for the inputs acting now (the derivative of the Model Exchange state omega)");
 }
 
+/// The time of the ramp's kink: perturbation 1 is alpha = A min(t, 1).
+const RAMP_END: f64 = 1.0;
+
 /// The FMU's internal state: the plant (theta, omega, latched topple flag, integrator step).
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Pendulum {
     plant: Plant,
     /// The inputs of the previous step (the start of the interpolation).
     prev: PendulumInputs,
+    /// Model Exchange only: the time event at the ramp's kink (t = 1 s) has been handled. Until
+    /// then the foot's rate at t = 1 s is the ramp's slope A (the left-hand limit, for the
+    /// solver's stages that end exactly at the event); after it, 0 (co-simulation never reads it).
+    ramp_passed: bool,
 }
 
 fn inputs(v: &Values) -> PendulumInputs {
@@ -157,6 +164,7 @@ impl FmuModel for Pendulum {
                 f_flexor: 0.0,
                 f_extensor: 0.0,
             },
+            ramp_passed: false,
         }
     }
 
@@ -168,6 +176,7 @@ impl FmuModel for Pendulum {
     ) -> Result<(), ModelError> {
         self.plant = Plant::new(params(v)?).map_err(ModelError::Error)?;
         self.prev = inputs(v);
+        self.ramp_passed = false;
         self.write_outputs(v, t0)
     }
 
@@ -235,7 +244,16 @@ impl FmuModel for Pendulum {
         let u = inputs(v);
         u.validate().map_err(ModelError::Error)?;
         self.prev = u;
-        self.write_outputs(v, t)
+        self.write_outputs(v, t)?;
+        // Before the ramp's time event: the slope A up to and including t = 1 s.
+        let p = &self.plant.p;
+        if p.perturbation == Perturbation::Ramp && !self.ramp_passed && t == RAMP_END {
+            let beta_dot = self.plant.s.omega - p.alpha_amplitude;
+            v.real[BETA_DOT] = finite("beta_dot", beta_dot)?;
+            v.real[V_MTC_EXTENSOR] = finite("v_MTC_extensor", p.r_moment * beta_dot)?;
+            v.real[V_MTC_FLEXOR] = finite("v_MTC_flexor", -p.r_moment * beta_dot)?;
+        }
+        Ok(())
     }
 
     fn me_event_indicators(&self, _v: &Values, _t: f64, z: &mut [f64]) {
@@ -245,16 +263,28 @@ impl FmuModel for Pendulum {
     }
 
     /// |theta| at or past topple_angle: `toppled` latches and the simulation ends, as after the
-    /// co-simulation step that passes it.
+    /// co-simulation step that passes it. The ramp (perturbation 1, A min(t, 1)) has a kink at
+    /// t = 1 s: until it is handled, nextEventTime = 1 s (a time event, so that the solver stops
+    /// there instead of integrating across the kink); at it the foot's rate switches to 0.
     fn me_event_update(
         &mut self,
         v: &mut Values,
-        _t: f64,
+        t: f64,
         _log: &mut dyn Log,
     ) -> Result<MeEvent, ModelError> {
         let p = &self.plant.p;
+        let ramp = p.perturbation == Perturbation::Ramp;
+        if ramp && t >= RAMP_END && !self.ramp_passed {
+            // The layer evaluates the outputs after the event: the rate from the right.
+            self.ramp_passed = true;
+        }
+        let next_event_time = (ramp && !self.ramp_passed).then_some(RAMP_END);
+        let p = &self.plant.p;
         if self.plant.s.toppled || self.plant.s.theta.abs() < p.topple_angle {
-            return Ok(MeEvent::default());
+            return Ok(MeEvent {
+                next_event_time,
+                ..MeEvent::default()
+            });
         }
         self.plant.s.toppled = true;
         v.boolean[TOPPLED] = true;
