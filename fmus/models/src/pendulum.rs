@@ -435,6 +435,36 @@ mod tests {
         Ok(())
     }
 
+    /// Model Exchange: the ramp's kink at t = 1 s is a time event (nextEventTime = 1 s until it
+    /// is handled); at t = 1 s the rate is the slope A before the event and 0 after it. The
+    /// other perturbations declare no time event.
+    #[test]
+    fn ramp_kink_is_a_model_exchange_time_event() -> Result<(), ModelError> {
+        for code in 0..4 {
+            let mut v = start();
+            v.integer[PERTURBATION] = code;
+            v.real[THETA_START] = 0.0;
+            let mut m = Pendulum::new();
+            m.initialize(&mut v, 0.0, &mut NoLog)?;
+            let e = m.me_event_update(&mut v, 0.0, &mut NoLog)?;
+            assert_eq!(e.next_event_time, (code == 1).then_some(1.0), "{code}");
+        }
+        let mut v = start();
+        v.integer[PERTURBATION] = 1;
+        v.real[THETA_START] = 0.0;
+        let mut m = Pendulum::new();
+        m.initialize(&mut v, 0.0, &mut NoLog)?;
+        let a = v.real[ALPHA_AMPLITUDE];
+        m.me_evaluate(&mut v, 1.0, &mut NoLog)?;
+        assert_eq!(v.real[BETA_DOT], -a);
+        assert_eq!(v.real[V_MTC_EXTENSOR], -v.real[R_MOMENT] * a);
+        let e = m.me_event_update(&mut v, 1.0, &mut NoLog)?;
+        assert_eq!(e, MeEvent::default());
+        m.me_evaluate(&mut v, 1.0, &mut NoLog)?;
+        assert_eq!(v.real[BETA_DOT], 0.0);
+        Ok(())
+    }
+
     #[test]
     fn bad_parameters_are_errors_at_initialization() {
         for (vr, x, needle) in [
