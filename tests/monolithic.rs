@@ -339,3 +339,33 @@ fn the_ramp_kink_is_a_time_event_no_step_crosses() {
     assert_eq!(bd[3], -1f64.to_radians());
     assert_eq!(bd[4], 0.0);
 }
+
+/// Scheduled input changes: the E4 quick release (`ce.clamped` = false at 0.1 s, an event of
+/// the file) reaches the contractile element's Model Exchange in Event Mode; v_CE and l_CE at
+/// 0.2 s are the co-simulation's (the CE with its massless end has l_CE as its only dynamic
+/// state, v_CE algebraic in F_ext: both integrators are far below 1e-9 here).
+#[test]
+fn scheduled_events_release_the_ce_as_in_the_co_simulation() {
+    let path = root().join("experiments/e4_fv_six_muscles.json");
+    let loaded = Loaded::from_file(&path).unwrap();
+    let points = loaded.exp.points();
+    let mono = Monolithic::new(loaded, &fmu_dir(), Options::default()).unwrap();
+    let cs =
+        hill_cosim::master::Prepared::new(Loaded::from_file(&path).unwrap(), &fmu_dir()).unwrap();
+    for (_, set) in points.iter().take(4) {
+        let (a, b) = (mono.run(set).unwrap(), cs.run(set).unwrap());
+        for var in ["ce.v_CE", "ce.l_CE"] {
+            let (x, y) = (a.column(var).unwrap(), b.column(var).unwrap());
+            assert_eq!(x.len(), y.len());
+            // Clamped until the event, moving after it.
+            assert_eq!(x[50], y[50]);
+            let (xe, ye) = (*x.last().unwrap(), *y.last().unwrap());
+            assert!(
+                (xe - ye).abs() <= 1e-9 * ye.abs().max(1e-3),
+                "{var}: {xe} vs {ye}"
+            );
+        }
+        let v = a.column("ce.v_CE").unwrap();
+        assert!(v[150] < 0.0 && v[50] == 0.0, "{} {}", v[50], v[150]);
+    }
+}

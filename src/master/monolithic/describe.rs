@@ -16,6 +16,9 @@ pub(super) struct MeDesc {
     /// Output name -> the inputs it depends on; `None`: no `dependencies` attribute (it may
     /// depend on every input).
     pub output_deps: HashMap<String, Option<Vec<String>>>,
+    /// The inputs some derivative depends on; `None`: a derivative without a `dependencies`
+    /// attribute (it may depend on every input).
+    pub derivative_deps: Option<Vec<String>>,
 }
 
 impl MeDesc {
@@ -25,6 +28,13 @@ impl MeDesc {
             Some(Some(deps)) => deps.iter().any(|d| d == inp),
             _ => true,
         }
+    }
+
+    /// Whether some derivative may depend on input `inp`.
+    pub fn derivatives_depend(&self, inp: &str) -> bool {
+        self.derivative_deps
+            .as_ref()
+            .is_none_or(|d| d.iter().any(|x| x == inp))
     }
 }
 
@@ -80,23 +90,34 @@ pub(super) fn describe(info: &FmuInfo) -> Result<Option<MeDesc>> {
             .map(|o| o.children().filter(|n| n.has_tag_name("Unknown")).collect())
             .unwrap_or_default()
     };
-    let mut output_deps = HashMap::new();
-    for u in unknowns("Outputs") {
-        let Some((name, _)) = u.attribute("index").and_then(by_index) else {
-            continue;
-        };
-        let deps = u.attribute("dependencies").map(|d| {
+    let inputs_of = |u: &roxmltree::Node| -> Option<Vec<String>> {
+        u.attribute("dependencies").map(|d| {
             d.split_whitespace()
                 .filter_map(by_index)
                 .filter(|(_, c)| c == "input")
                 .map(|(n, _)| n.clone())
                 .collect()
-        });
-        output_deps.insert(name.clone(), deps);
+        })
+    };
+    let mut output_deps = HashMap::new();
+    for u in unknowns("Outputs") {
+        let Some((name, _)) = u.attribute("index").and_then(by_index) else {
+            continue;
+        };
+        output_deps.insert(name.clone(), inputs_of(&u));
+    }
+    let derivatives = unknowns("Derivatives");
+    let mut derivative_deps = Some(Vec::new());
+    for u in &derivatives {
+        match (inputs_of(u), derivative_deps.as_mut()) {
+            (Some(d), Some(all)) => all.extend(d),
+            _ => derivative_deps = None,
+        }
     }
     Ok(Some(MeDesc {
-        n_states: unknowns("Derivatives").len(),
+        n_states: derivatives.len(),
         n_indicators,
         output_deps,
+        derivative_deps,
     }))
 }

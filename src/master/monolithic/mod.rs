@@ -17,7 +17,10 @@
 //!   newDiscreteStatesNeeded) / fmi2EnterContinuousTimeMode follow. Time events: the earliest
 //!   nextEventTime of the FMUs; a step never crosses it, it ends exactly on it. An FMU that
 //!   sets terminateSimulation ends the run there, as a terminated co-simulation step ends a
-//!   co-simulation run (`RunResult::ended_early`).
+//!   co-simulation run (`RunResult::ended_early`). The file's `events` (scheduled input
+//!   changes) are applied at the output point where the co-simulation applies them (before the
+//!   step from it): into a Model Exchange FMU in Event Mode (an event iteration follows, as
+//!   for the CE's `clamped`), into a sampled FMU directly.
 //! - The FMUs named in [`Options::sampled`] (co-simulation only, e.g. the `delay_pid`
 //!   controller, whose transport delay has no Model Exchange form) are NOT part of the ODE:
 //!   they are stepped with fmi2DoStep at the output points, as the co-simulation master steps
@@ -116,6 +119,10 @@ pub struct Monolithic {
     /// The connections between Model Exchange FMUs, in the order a right-hand side evaluates
     /// them (each source output after the connections into the inputs it depends on).
     rhs_order: Vec<usize>,
+    /// The part of `rhs_order` the derivatives depend on (the other connections, e.g. into an
+    /// input no derivative and no connected output depends on, are moved only where the event
+    /// indicators or the outputs are read: at the step's end, at points and events).
+    rhs_live: Vec<usize>,
     /// Connections from a sampled FMU into a Model Exchange FMU (set from the hold).
     cs_to_me: Vec<usize>,
     records: Vec<(usize, VarInfo)>,
@@ -132,12 +139,6 @@ impl Monolithic {
             if !exp.fmus.contains_key(s) {
                 bail!("--sampled {s}: the experiment has no instance \"{s}\"");
             }
-        }
-        if !exp.events.is_empty() {
-            bail!(loaded.err(
-                "events",
-                "the monolithic mode does not apply scheduled input changes (events) yet"
-            ));
         }
         let mut names: Vec<String> = exp.order.clone();
         for k in exp.fmus.keys() {
@@ -169,9 +170,20 @@ impl Monolithic {
             let kind = if opts.sampled.contains(n) {
                 Kind::Cs(Import::open(&info)?)
             } else {
-                let desc = match (info.version, describe::describe(&info)?) {
-                    (FmiVersion::V2, Some(d)) => d,
-                    _ => bail!(loaded.err(
+                if info.version != FmiVersion::V2 {
+                    bail!(loaded.err(
+                        spec,
+                        format!(
+                            "instance \"{n}\" is run with FMI {}: the monolithic mode imports \
+                             FMI 2.0 Model Exchange only (give its entry \"fmi_version\": \"2.0\", \
+                             or --sampled {n})",
+                            info.version
+                        )
+                    ));
+                }
+                let desc = match describe::describe(&info)? {
+                    Some(d) => d,
+                    None => bail!(loaded.err(
                         spec,
                         format!(
                             "instance \"{n}\": FMU {} ({}) offers no FMI 2.0 Model Exchange, so \
@@ -225,6 +237,17 @@ impl Monolithic {
                     format!("connection {} -> {}: not output -> input", c.from, c.to)
                 ));
             }
+            if let (Some(a), Some(b)) = (&from.1.unit, &to.1.unit) {
+                if a != b {
+                    bail!(loaded.err(
+                        &c.to,
+                        format!(
+                            "unit mismatch: \"{}\" is in {a} but \"{}\" is in {b}",
+                            c.from, c.to
+                        )
+                    ));
+                }
+            }
             if is_me(to.0) && (from.1.ty != VarType::Real || to.1.ty != VarType::Real) {
                 bail!(loaded.err(
                     &c.to,
@@ -238,6 +261,7 @@ impl Monolithic {
             conns.push(Conn { from, to });
         }
         let rhs_order = rhs_order(&conns, &kinds, &names)?;
+        let rhs_live = live(&rhs_order, &conns, &kinds);
         let cs_to_me = (0..conns.len())
             .filter(|&j| !is_me(conns[j].from.0) && is_me(conns[j].to.0))
             .collect();
@@ -254,6 +278,7 @@ impl Monolithic {
             n_z,
             conns,
             rhs_order,
+            rhs_live,
             cs_to_me,
             records,
             record_names: exp.record.clone(),
@@ -261,6 +286,50 @@ impl Monolithic {
             loaded,
         })
     }
+}
+
+/// The connections of `order` that the derivatives depend on: those into an input some
+/// derivative of its FMU depends on, or into an input some output depends on that feeds such a
+/// connection (to a fixed point), in the order of `order`.
+fn live(order: &[usize], conns: &[Conn], kinds: &[Kind]) -> Vec<usize> {
+    let desc = |k: usize| match &kinds[k] {
+        Kind::Me { desc, .. } => Some(desc),
+        Kind::Cs(_) => None,
+    };
+    let mut is_live: Vec<bool> = order
+        .iter()
+        .map(|&j| {
+            let to = &conns[j].to;
+            desc(to.0).is_some_and(|d| d.derivatives_depend(&to.1.name))
+        })
+        .collect();
+    loop {
+        let mut changed = false;
+        for b in 0..order.len() {
+            if is_live[b] {
+                continue;
+            }
+            let to = &conns[order[b]].to;
+            let feeds_live = (0..order.len()).any(|b2| {
+                let from = &conns[order[b2]].from;
+                is_live[b2]
+                    && from.0 == to.0
+                    && desc(to.0).is_some_and(|d| d.depends(&from.1.name, &to.1.name))
+            });
+            if feeds_live {
+                is_live[b] = true;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    order
+        .iter()
+        .zip(is_live)
+        .filter_map(|(&j, l)| l.then_some(j))
+        .collect()
 }
 
 /// Import an FMI 2.0 FMU for Model Exchange (its binary loaded once).

@@ -18,7 +18,7 @@ use std::collections::BTreeMap;
 /// Counts of one run.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Stats {
-    /// Accepted and rejected (error too large, or fmi2Discard) steps.
+    /// Steps tried, and of them the rejected ones (error too large, or fmi2Discard).
     pub steps: usize,
     pub rejected: usize,
     /// Right-hand side evaluations (event location included).
@@ -253,7 +253,7 @@ impl<'a> Run<'a> {
     /// another; records each FMU's nextEventTime. Returns the reason when one ends the run.
     fn iterate(&mut self, t: f64) -> Result<Option<String>> {
         for _ in 0..MAX_ITERATIONS {
-            self.connect_me(t).map_err(fail_to_anyhow)?;
+            self.connect_me(t, true).map_err(fail_to_anyhow)?;
             let mut more = false;
             for (k, inst) in self.insts.iter_mut().enumerate() {
                 let Inst::Me(i) = inst else { continue };
@@ -330,9 +330,14 @@ impl<'a> Run<'a> {
     }
 
     /// The connections among the Model Exchange FMUs, in dependency order (their inputs from
-    /// the sampled FMUs set already).
-    fn connect_me(&mut self, t: f64) -> Result<(), Fail> {
-        for &j in &self.m.rhs_order {
+    /// the sampled FMUs set already): all, or (`all` false) those the derivatives depend on.
+    fn connect_me(&mut self, t: f64, all: bool) -> Result<(), Fail> {
+        let order = if all {
+            &self.m.rhs_order
+        } else {
+            &self.m.rhs_live
+        };
+        for &j in order {
             let c = &self.m.conns[j];
             let mut x = [0.0];
             if let Inst::Me(i) = &mut self.insts[c.from.0] {
@@ -348,8 +353,9 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
-    /// Set time, states and inputs of every Model Exchange FMU at (t, y).
-    fn set_point(&mut self, t: f64, y: &[f64]) -> Result<(), Fail> {
+    /// Set time, states and inputs of every Model Exchange FMU at (t, y) (`all`: every
+    /// connection among them, else those the derivatives depend on).
+    fn set_point(&mut self, t: f64, y: &[f64], all: bool) -> Result<(), Fail> {
         for (k, kind) in self.m.kinds.iter().enumerate() {
             if let (Kind::Me { desc, offset, .. }, Inst::Me(i)) = (kind, &mut self.insts[k]) {
                 let name = &self.m.names[k];
@@ -376,14 +382,14 @@ impl<'a> Run<'a> {
                     .map_err(|e| discard_or(e, &self.m.names[c.to.0], "fmi2SetReal", t))?;
             }
         }
-        self.connect_me(t)
+        self.connect_me(t, all)
     }
 
     /// The right-hand side f(t, y) into `dy`; with `want_z` also the event indicators into
-    /// `z_new`.
+    /// `z_new` (every connection moved, so that the indicators and outputs are current).
     fn rhs(&mut self, t: f64, y: &[f64], dy: &mut [f64], want_z: bool) -> Result<(), Fail> {
         self.stats.rhs += 1;
-        self.set_point(t, y)?;
+        self.set_point(t, y, want_z)?;
         for (k, kind) in self.m.kinds.iter().enumerate() {
             if let (Kind::Me { desc, offset, .. }, Inst::Me(i)) = (kind, &mut self.insts[k]) {
                 i.get_derivatives(&mut dy[*offset..*offset + desc.n_states])
@@ -506,6 +512,46 @@ impl<'a> Run<'a> {
         Ok(())
     }
 
+    /// Apply scheduled input changes at the output point `t` (the FMUs at (t, y)): when one
+    /// sets a variable of a Model Exchange FMU, in Event Mode with an event iteration after it
+    /// (the states, which it may change, back into `y`). Returns the reason when an FMU ended
+    /// the run.
+    fn scheduled(
+        &mut self,
+        t: f64,
+        events: &[super::super::experiment::Event],
+        y: &mut [f64],
+    ) -> Result<Option<String>> {
+        let m = self.m;
+        let into_me = events.iter().flat_map(|e| e.set.keys()).any(|r| {
+            split(r)
+                .and_then(|(i, _)| m.names.iter().position(|n| n == i))
+                .is_some_and(|k| matches!(m.kinds[k], Kind::Me { .. }))
+        });
+        if into_me {
+            for (k, inst) in self.insts.iter_mut().enumerate() {
+                if let Inst::Me(i) = inst {
+                    i.enter_event_mode()
+                        .map_err(|e| me_err(&m.names[k], "fmi2EnterEventMode", t, e))?;
+                }
+            }
+        }
+        for e in events {
+            for (r, v) in &e.set {
+                self.apply(r, v)
+                    .with_context(|| format!("event at t = {}", e.time))?;
+            }
+        }
+        if into_me {
+            if let Some(why) = self.iterate(t)? {
+                return Ok(Some(why));
+            }
+            self.continuous_time_mode(t)?;
+            self.states(t, y)?;
+        }
+        Ok(None)
+    }
+
     /// The whole run: per output interval the sampled FMUs, then the ODE with its events.
     fn integrate_all(&mut self, t0: f64, h: f64, stop: f64, n_steps: usize) -> Result<RunResult> {
         let m = self.m;
@@ -521,6 +567,9 @@ impl<'a> Run<'a> {
         self.record(&mut rows, t0)?;
         let mut ended_early = None;
         let mut h_guess = h;
+        let mut events = m.loaded.exp.events.clone();
+        events.sort_by(|a, b| a.time.total_cmp(&b.time));
+        let mut next_event = 0;
         for n in 0..n_steps {
             let t = t0 + n as f64 * h;
             let t_end = if n + 1 == n_steps {
@@ -528,6 +577,18 @@ impl<'a> Run<'a> {
             } else {
                 t0 + (n + 1) as f64 * h
             };
+            // The scheduled input changes due at t (the co-simulation master's tolerance).
+            let first = next_event;
+            while next_event < events.len() && events[next_event].time <= t + 1e-9 * h {
+                next_event += 1;
+            }
+            if next_event > first {
+                if let Some(why) = self.scheduled(t, &events[first..next_event], &mut y)? {
+                    ended_early = Some((t, why));
+                    break;
+                }
+                self.point(t, &y, &mut scratch)?;
+            }
             if let Some(why) = self.step_sampled(t, t_end - t)? {
                 ended_early = Some((t, why));
                 break;
@@ -580,6 +641,19 @@ impl<'a> Run<'a> {
                 bail!("the monolithic solver needed more than 10^6 steps from t = {t}");
             }
             let te = self.next_time_event();
+            if te <= tc {
+                // A time event due now (or one an FMU set in the past): handle it here.
+                self.stats.time_events.push(tc);
+                self.rhs(tc, y, dopri.k0_mut(), true)
+                    .map_err(fail_to_anyhow)?;
+                if let Some(why) = self.event(tc, y)? {
+                    return Ok(Some((tc, why)));
+                }
+                self.rhs(tc, y, dopri.k0_mut(), true)
+                    .map_err(fail_to_anyhow)?;
+                self.z.copy_from_slice(&self.z_new);
+                continue;
+            }
             let target = t_end.min(te);
             let mut hh = h_guess.min(target - tc);
             let clipped = tc + hh >= target - 1e-14 * target.abs().max(1.0);
@@ -652,7 +726,7 @@ impl<'a> Run<'a> {
                 self.z.copy_from_slice(&self.z_new);
                 continue;
             }
-            self.completed_step(t1)?;
+            let asked = self.completed_step(t1)?;
             tc = t1;
             y.copy_from_slice(&dopri.y_new);
             self.z.copy_from_slice(&self.z_new);
@@ -665,8 +739,13 @@ impl<'a> Run<'a> {
             } else {
                 hh * factor
             };
-            if tc == te {
-                self.stats.time_events.push(tc);
+            if let Some(why) = asked.terminate {
+                return Ok(Some((tc, why)));
+            }
+            if tc == te || asked.enter_event_mode {
+                if tc == te {
+                    self.stats.time_events.push(tc);
+                }
                 // The FMUs are at the step's end already (its last stage).
                 if let Some(why) = self.event(tc, y)? {
                     return Ok(Some((tc, why)));
@@ -679,17 +758,34 @@ impl<'a> Run<'a> {
         Ok(None)
     }
 
-    /// fmi2CompletedIntegratorStep of every Model Exchange FMU after an accepted step.
-    fn completed_step(&mut self, t: f64) -> Result<()> {
+    /// fmi2CompletedIntegratorStep of every Model Exchange FMU after an accepted step: whether
+    /// one asks for Event Mode, or ends the run.
+    fn completed_step(&mut self, t: f64) -> Result<Asked> {
+        let mut asked = Asked::default();
         for (k, inst) in self.insts.iter_mut().enumerate() {
             if let Inst::Me(i) = inst {
                 let (mut enter, mut term) = (false, false);
                 i.completed_integrator_step(true, &mut enter, &mut term)
                     .map_err(|e| me_err(&self.m.names[k], "fmi2CompletedIntegratorStep", t, e))?;
+                asked.enter_event_mode |= enter;
+                if term && asked.terminate.is_none() {
+                    asked.terminate = Some(format!(
+                        "{} terminated the simulation (fmi2CompletedIntegratorStep: \
+                         terminateSimulation = true) at t = {t}",
+                        self.m.names[k]
+                    ));
+                }
             }
         }
-        Ok(())
+        Ok(asked)
     }
+}
+
+/// What fmi2CompletedIntegratorStep asked for.
+#[derive(Default)]
+struct Asked {
+    enter_event_mode: bool,
+    terminate: Option<String>,
 }
 
 /// Whether an event indicator changed sign from `z0` to `z1` (from non-zero to zero counts).
