@@ -36,10 +36,16 @@
 //!   Exchange and is not sampled is an error naming it.
 //!
 //! [`describe`] reads the Model Exchange parts of the modelDescription, [`dopri`] is the
-//! integrator, [`run`] the run itself.
+//! integrator; a run: [`run`] (instances, initialization, output points, sampled FMUs),
+//! [`integrate`] (the right-hand side and the integration between points), [`events`] (the
+//! event iteration and the mode changes), [`access`] (typed get / set on either kind of
+//! instance).
 
+mod access;
 mod describe;
 mod dopri;
+mod events;
+mod integrate;
 mod run;
 
 pub use run::Stats;
