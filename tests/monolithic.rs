@@ -369,3 +369,30 @@ fn scheduled_events_release_the_ce_as_in_the_co_simulation() {
         assert!(v[150] < 0.0 && v[50] == 0.0, "{} {}", v[50], v[150]);
     }
 }
+
+/// Outputs that depend on their own inputs through the connections (the CE's v_CE depends on
+/// F_ext, the muscle's F_MTC on v_MTC): an algebraic loop, refused with the connections named.
+#[test]
+fn an_algebraic_loop_among_model_exchange_fmus_is_refused() {
+    let text = r#"{
+  "name": "loop",
+  "fmus": {"ce": "contractile_element", "m": "muscle"},
+  "connections": [
+    {"from": "ce.v_CE", "to": "m.v_MTC"},
+    {"from": "m.F_MTC", "to": "ce.F_ext"}
+  ],
+  "step": 0.001,
+  "stop": 0.01
+}
+"#;
+    let loaded = Loaded::from_file(&tmp_file("loop", text)).unwrap();
+    let e = match Monolithic::new(loaded, &fmu_dir(), Options::default()) {
+        Ok(_) => panic!("accepted an algebraic loop"),
+        Err(e) => format!("{e:#}"),
+    };
+    assert!(e.contains("algebraic loop"), "{e}");
+    assert!(
+        e.contains("ce.v_CE -> m.v_MTC") && e.contains("m.F_MTC -> ce.F_ext"),
+        "{e}"
+    );
+}
