@@ -4,7 +4,8 @@
 //! The experiment files `experiments/e5_torque.json` and `experiments/e5_muscles.json` are generated
 //! from the calibration ([`crate::stance::calibrate`]) by `hill calibrate`; a test fails when the
 //! committed files differ from what the calibration gives. Each case is co-simulated with the FMUs
-//! by the Rust master and compared with the monolithic reference of [`crate::stance::reference`].
+//! by the Rust master and compared with the monolithic reference of [`crate::stance::reference`]
+//! and with the FMUs' own monolithic integration ([`super::e5_mono`]).
 
 use crate::master::{Algorithm, Experiment, Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
