@@ -342,6 +342,8 @@ impl Muscle {
         self.write_outputs(v, &o, t, log)
     }
 
+    /// The outputs `o` of [`Muscle::outputs`] (checked) written to `v`, with der(gamma) and the
+    /// event count; a change of the tendon's slackness is logged.
     fn write_outputs(
         &mut self,
         v: &mut Values,
@@ -349,17 +351,21 @@ impl Muscle {
         t: f64,
         log: &mut dyn Log,
     ) -> Result<(), ModelError> {
-        v.real[F_MTC] = finite("F_MTC", o.f_mtc)?;
-        v.real[L_CE] = finite("l_CE", o.l_ce)?;
-        v.real[V_CE] = finite("v_CE", o.v_ce)?;
-        v.real[Q] = finite("q", o.q)?;
-        v.real[GAMMA] = finite("gamma", o.gamma)?;
-        v.real[F_SEE] = finite("F_SEE", o.f_see)?;
-        v.real[F_PEE] = finite("F_PEE", o.f_pee)?;
-        v.real[F_CE] = finite("F_CE", o.f_ce)?;
-        v.real[F_SDE] = finite("F_SDE", o.f_sde)?;
-        v.real[F_ISOM] = finite("F_isom", o.f_isom)?;
-        v.real[L_SEE] = finite("l_SEE", o.l_see)?;
+        // Every output is finite already: `outputs` checked the eight computed ones
+        // ([`phys::Muscle::checked_outputs`]) and the state (l_CE, gamma), and l_SEE is the
+        // distance of two finite lengths; so they are written without a second check.
+        let r = &mut v.real;
+        r[F_MTC] = o.f_mtc;
+        r[L_CE] = o.l_ce;
+        r[V_CE] = o.v_ce;
+        r[Q] = o.q;
+        r[GAMMA] = o.gamma;
+        r[F_SEE] = o.f_see;
+        r[F_PEE] = o.f_pee;
+        r[F_CE] = o.f_ce;
+        r[F_SDE] = o.f_sde;
+        r[F_ISOM] = o.f_isom;
+        r[L_SEE] = o.l_see;
         if let Some(m) = &self.m {
             let g = phys::gamma_dot(&m.p, v.real[U], o.gamma);
             v.real[DER_GAMMA] = finite("der(gamma)", g)?;
@@ -588,7 +594,7 @@ impl FmuModel for Muscle {
         let Some(m) = self.m.as_mut() else {
             return Err(ModelError::Error("the muscle is not initialized".into()));
         };
-        let saved = m.clone();
+        let saved = m.mark();
         let before = m.events;
         let u_start = if v.boolean[INTERPOLATE_U] {
             self.u_prev
@@ -604,7 +610,9 @@ impl FmuModel for Muscle {
             Ok(o) => o,
             Err(e) => {
                 // Roll back: the step is discarded and the FMU stays at t.
-                self.m = Some(saved);
+                if let Some(m) = self.m.as_mut() {
+                    m.rewind(saved);
+                }
                 return Err(ModelError::Discard(format!(
                     "step from t = {t} s to {} s: {e}",
                     t + h

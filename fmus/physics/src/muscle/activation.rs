@@ -6,12 +6,14 @@ use super::forces::pow_nu;
 use super::ValidParams;
 
 /// Hatze: dgamma/dt = m (u - gamma).
+#[inline(always)]
 pub fn gamma_dot(p: &ValidParams, u: f64, gamma: f64) -> f64 {
     p.hatze_m * (u - gamma)
 }
 
 /// Hatze: rho = c eta (k - 1)/(k - l_CE/l_opt) l_CE/l_opt. Defined for
 /// 0 <= l_CE < k l_CE,opt.
+#[inline(always)]
 pub fn rho(p: &ValidParams, l_ce: f64) -> f64 {
     let lr = l_ce / p.l_ce_opt;
     p.hatze_c * p.hatze_eta * (p.hatze_k - 1.0) / (p.hatze_k - lr) * lr
@@ -19,6 +21,7 @@ pub fn rho(p: &ValidParams, l_ce: f64) -> f64 {
 
 /// Hatze: q = (q0 + (rho gamma)^nu) / (1 + (rho gamma)^nu). rho gamma is clamped at 0 from below
 /// (gamma < 0 is unphysical; it can only appear in trial stages).
+#[inline(always)]
 pub fn q_hatze(p: &ValidParams, gamma: f64, l_ce: f64) -> f64 {
     let rg = pow_nu((rho(p, l_ce) * gamma).max(0.0), p.hatze_nu);
     (p.hatze_q0 + rg) / (1.0 + rg)

@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 /// ulp and costs a fraction of it (`pow` was half the run time of a muscle step). Whole powers
 /// above 4 and other exponents go to `libm::pow` (not `powi`, which LLVM lowers to the C
 /// library's `pow` on Windows, so the bits would depend on the platform).
-#[inline]
+#[inline(always)]
 pub fn pow_nu(x: f64, nu: f64) -> f64 {
     let twice = 2.0 * nu;
     // `as` saturates and maps NaN to 0, so the round trip is exact only for whole 2 nu in range
@@ -42,6 +42,7 @@ pub fn pow_nu(x: f64, nu: f64) -> f64 {
 
 /// CE force-length relation (Haeufle 2014), x = l_CE/l_CE,opt - 1:
 /// F_isom = exp(-|x/dW_des|^nu_des) for l_CE >= l_CE,opt, else exp(-|x/dW_asc|^nu_asc).
+#[inline(always)]
 pub fn f_isom(p: &ValidParams, l_ce: f64) -> f64 {
     let x = l_ce / p.l_ce_opt - 1.0;
     if l_ce >= p.l_ce_opt {
@@ -53,6 +54,7 @@ pub fn f_isom(p: &ValidParams, l_ce: f64) -> f64 {
 
 /// PEE force (Haeufle 2014): F_PEE = K_PEE (l_CE - l_PEE,0)^nu_PEE for l_CE >= l_PEE,0, else 0,
 /// with l_PEE,0 and K_PEE of [`ValidParams`].
+#[inline(always)]
 pub fn f_pee(p: &ValidParams, l_ce: f64) -> f64 {
     let l0 = p.l_pee0();
     if l_ce >= l0 {
@@ -66,6 +68,7 @@ pub fn f_pee(p: &ValidParams, l_ce: f64) -> f64 {
 /// 0 for l_SEE <= l_SEE,0; K_SEE,nl (l_SEE - l_SEE,0)^nu_SEE for l_SEE,0 < l_SEE < l_nll;
 /// dF_SEE,0 + K_SEE,l (l_SEE - l_nll) for l_SEE >= l_nll. Force and stiffness are continuous
 /// at l_nll because nu_SEE = dU_nll/dU_l.
+#[inline(always)]
 pub fn f_see(p: &ValidParams, l_see: f64) -> f64 {
     if l_see <= p.l_see0 {
         0.0
@@ -77,6 +80,7 @@ pub fn f_see(p: &ValidParams, l_see: f64) -> f64 {
 }
 
 /// SEE length l_SEE = |l_MTC - l_CE|.
+#[inline(always)]
 pub fn l_see(l_mtc: f64, l_ce: f64) -> f64 {
     (l_mtc - l_ce).abs()
 }
@@ -97,6 +101,7 @@ pub struct LengthForces {
 
 impl LengthForces {
     /// [`f_isom`], [`f_pee`], [`l_see`] and [`f_see`] at (`l_ce`, `l_mtc`).
+    #[inline(always)]
     pub fn new(p: &ValidParams, l_ce: f64, l_mtc: f64) -> Self {
         let l_see = l_see(l_mtc, l_ce);
         Self {
@@ -120,6 +125,7 @@ pub struct HillParams {
 /// Concentric Hill parameters (Haeufle 2014) for the activation q and `f_isom` = F_isom(l_CE):
 /// A_rel = L_A A_rel,0 (1 + 3q)/4 with L_A = 1 for l_CE < l_CE,opt, else F_isom(l_CE);
 /// B_rel = B_rel,0 (3 + 4q)/7.
+#[inline(always)]
 pub fn hill_concentric(p: &ValidParams, l_ce: f64, q: f64, f_isom: f64) -> HillParams {
     let l_a = if l_ce < p.l_ce_opt { 1.0 } else { f_isom };
     HillParams {
@@ -133,6 +139,7 @@ pub fn hill_concentric(p: &ValidParams, l_ce: f64, q: f64, f_isom: f64) -> HillP
 /// with the concentric A_rel, B_rel of [`hill_concentric`]. They make F_CE continuous at
 /// v_CE = 0 with S_ecc times the concentric slope, and F_CE -> F_ecc q F_isom F_max for
 /// v_CE -> +inf.
+#[inline(always)]
 pub fn hill_eccentric(p: &ValidParams, l_ce: f64, q: f64, f_isom: f64) -> HillParams {
     let c = hill_concentric(p, l_ce, q, f_isom);
     let qf = q * f_isom;
@@ -144,6 +151,7 @@ pub fn hill_eccentric(p: &ValidParams, l_ce: f64, q: f64, f_isom: f64) -> HillPa
 
 /// CE force for given Hill parameters (Haeufle 2014, the Hill relation of either branch):
 /// F_CE = F_max ((q F_isom + A_rel) / (1 - v_CE/(l_CE,opt B_rel)) - A_rel).
+#[inline(always)]
 pub fn f_ce_hill(p: &ValidParams, hill: HillParams, q: f64, f_isom: f64, v_ce: f64) -> f64 {
     p.f_max * ((q * f_isom + hill.a_rel) / (1.0 - v_ce / (p.l_ce_opt * hill.b_rel)) - hill.a_rel)
 }
@@ -162,6 +170,7 @@ pub fn f_ce(p: &ValidParams, l_ce: f64, v_ce: f64, q: f64) -> f64 {
 
 /// SDE force (Haeufle 2014):
 /// F_SDE = d_SE,max ((1 - R_SE)(F_CE + F_PEE)/F_max + R_SE)(v_MTC - v_CE).
+#[inline(always)]
 pub fn f_sde(p: &ValidParams, f_ce: f64, f_pee: f64, v_mtc: f64, v_ce: f64) -> f64 {
     p.d_se_max() * ((1.0 - p.r_se) * (f_ce + f_pee) / p.f_max + p.r_se) * (v_mtc - v_ce)
 }

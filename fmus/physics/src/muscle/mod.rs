@@ -41,7 +41,9 @@ pub use forces::{
 };
 pub use params::{MuscleParams, ValidParams};
 pub use statics::{joint_stiffness, l_mtc_for, static_force, stimulation_torque_gain};
-pub use stepper::{evaluate, Muscle, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleState};
+pub use stepper::{
+    evaluate, Muscle, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleState, StepMark,
+};
 pub use v_ce::{
     quadratic, quadratic_root, solve_v_ce, Branch, Quadratic, RootSign, VceFlag, VceSolution,
 };

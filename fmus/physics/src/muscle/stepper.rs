@@ -216,7 +216,37 @@ pub struct Muscle {
     memo: Memo,
 }
 
+/// What [`Muscle::step_accel`] changes (state, event counts, substep size, memo), taken by
+/// [`Muscle::mark`] and put back by [`Muscle::rewind`]: a rollback that copies these few values
+/// instead of cloning the whole muscle with its parameters.
+#[derive(Debug, Clone, Copy)]
+pub struct StepMark {
+    s: MuscleState,
+    events: MuscleEvents,
+    h_last: f64,
+    memo: Memo,
+}
+
 impl Muscle {
+    /// The part of the muscle a step changes, for [`Muscle::rewind`].
+    pub fn mark(&self) -> StepMark {
+        StepMark {
+            s: self.s,
+            events: self.events,
+            h_last: self.h_last,
+            memo: self.memo,
+        }
+    }
+
+    /// Back to the state of `mark` (taken from this muscle; the parameters and tolerance are
+    /// not part of it).
+    pub fn rewind(&mut self, mark: StepMark) {
+        self.s = mark.s;
+        self.events = mark.events;
+        self.h_last = mark.h_last;
+        self.memo = mark.memo;
+    }
+
     /// A muscle in a user-given state (parameters and state validated).
     pub fn new(p: MuscleParams, l_ce: f64, gamma: f64) -> Result<Self, MuscleError> {
         Self::from_valid(p.validate()?, l_ce, gamma)

@@ -22,6 +22,7 @@ pub struct Quadratic {
 /// C2 = d_SE,max (R_SE - (A_rel - F_PEE/F_max)(1 - R_SE));
 /// C1 = -C2 v_MTC - D0 - F_SEE + F_PEE - F_max A_rel;
 /// C0 = D0 v_MTC + l_opt B_rel (F_SEE - F_PEE - F_max q F_isom).
+#[inline(always)]
 pub fn quadratic(
     p: &ValidParams,
     hill: HillParams,
@@ -78,6 +79,7 @@ impl VceFlag {
 /// The selected root of C2 v^2 + C1 v + C0 = 0, computed without cancellation (when -C1 and the
 /// signed square root have opposite signs the equivalent form 2 C0 / (-C1 -+ sqrt) is used).
 /// Degenerate cases are flagged, never NaN for finite coefficients.
+#[inline(always)]
 pub fn quadratic_root(c: &Quadratic, sign: RootSign) -> (f64, VceFlag) {
     if c.c2 == 0.0 {
         if c.c1 == 0.0 {
@@ -126,9 +128,15 @@ pub struct VceSolution {
 /// activation `q` (normally [`super::q_hatze`]) and the MTC velocity `v_mtc`: the minus root of
 /// [`quadratic`] with the concentric Hill parameters; if that is > 0, the plus root with the
 /// eccentric ones ([`hill_eccentric`]).
+#[inline(always)]
 pub fn solve_v_ce(p: &ValidParams, l_ce: f64, q: f64, f: &LengthForces, v_mtc: f64) -> VceSolution {
     let con = quadratic(p, hill_concentric(p, l_ce, q, f.f_isom), q, f, v_mtc);
+    // Both roots are computed before either is looked at: the eccentric one does not depend on
+    // the concentric one, so the processor overlaps the two chains of divisions and square roots
+    // (the same operations, so the same numbers, as computing it only when it is needed).
+    let ecc = quadratic(p, hill_eccentric(p, l_ce, q, f.f_isom), q, f, v_mtc);
     let (v, flag) = quadratic_root(&con, RootSign::Minus);
+    let (v_e, flag_e) = quadratic_root(&ecc, RootSign::Plus);
     if v <= 0.0 {
         return VceSolution {
             v_ce: v,
@@ -136,8 +144,7 @@ pub fn solve_v_ce(p: &ValidParams, l_ce: f64, q: f64, f: &LengthForces, v_mtc: f
             flag,
         };
     }
-    let ecc = quadratic(p, hill_eccentric(p, l_ce, q, f.f_isom), q, f, v_mtc);
-    let (v, flag) = quadratic_root(&ecc, RootSign::Plus);
+    let (v, flag) = (v_e, flag_e);
     if v > 0.0 {
         VceSolution {
             v_ce: v,
