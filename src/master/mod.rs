@@ -1,8 +1,10 @@
 //! The co-simulation master: experiment files, FMU checks, and fixed-step Jacobi / Gauss-Seidel
-//! coupling of FMI 2.0 and FMI 3.0 co-simulation FMUs (FMI 2.0 imported through the `fmi` crate,
-//! FMI 3.0 through the `fmi-sys` bindings, [`fmi3`]; one interface over both, [`slave`]).
+//! coupling of FMI 2.0 and FMI 3.0 co-simulation FMUs (FMI 2.0 unpacked by the `fmi` crate and
+//! called through the `fmi-sys` bindings, [`fmi2`]; FMI 3.0 through the same bindings, [`fmi3`];
+//! one interface over both, [`slave`]).
 
 pub mod experiment;
+pub mod fmi2;
 pub mod fmi3;
 pub mod fmu;
 pub mod sim;

@@ -1,16 +1,14 @@
 //! One interface over both FMI versions for the stepping: [`Import`] (an FMU loaded once) and
-//! [`Slave`] (one co-simulation instance), FMI 2.0 through the `fmi` crate, FMI 3.0 through
+//! [`Slave`] (one co-simulation instance), FMI 2.0 through [`super::fmi2`], FMI 3.0 through
 //! [`super::fmi3`]. The master calls the same functions in the same order for both; only the
 //! names of the calls in messages and the way a step ends the simulation differ
 //! (fmi2Discard + fmi2Terminated, fmi3OK + terminateSimulation).
 
+use super::fmi2::{Import2, Instance2, State2};
 use super::fmi3::{Import3, Instance3, Status3, DISCARD};
 use super::fmu::FmuInfo;
-use anyhow::{anyhow, bail, Result};
-use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common, FmuState, InstanceCS};
+use anyhow::{anyhow, Result};
 use fmi::fmi2::Fmi2Error;
-use fmi::traits::FmiStatus;
 use serde::{Deserialize, Serialize};
 
 /// The FMI version an instance is imported with.
@@ -96,7 +94,7 @@ pub enum StepEnd {
 /// variant does not matter, and unboxed it costs the FMI 2.0 path nothing.)
 #[allow(clippy::large_enum_variant)]
 pub enum Import {
-    V2(Fmi2Import),
+    V2(Import2),
     V3(Import3),
 }
 
@@ -106,18 +104,7 @@ impl Import {
     /// is reported before anything runs).
     pub fn open(info: &FmuInfo) -> Result<Self> {
         let import = match info.version {
-            FmiVersion::V2 => {
-                use fmi::traits::FmiImport;
-                let import: Fmi2Import = fmi::import::from_path(&info.path)
-                    .map_err(|e| anyhow!("importing {}: {e}", info.path.display()))?;
-                if import.model_description().guid != info.guid {
-                    bail!(
-                        "{}: GUID mismatch between the archive and the importer",
-                        info.path.display()
-                    );
-                }
-                Self::V2(import)
-            }
+            FmiVersion::V2 => Self::V2(Import2::open(info)?),
             FmiVersion::V3 => Self::V3(Import3::open(info)?),
         };
         import.instantiate("probe").map_err(|e| {
@@ -138,7 +125,7 @@ impl Import {
     /// A new co-simulation instance (not visible, logging off).
     pub fn instantiate(&self, name: &str) -> Result<Slave> {
         Ok(match self {
-            Self::V2(i) => Slave::V2(i.instantiate_cs(name, false, false)?),
+            Self::V2(i) => Slave::V2(i.instantiate_cs(name)?),
             Self::V3(i) => Slave::V3(i.instantiate_cs(name)?),
         })
     }
@@ -146,7 +133,7 @@ impl Import {
 
 /// An FMU state saved by [`Slave::get_state`].
 pub enum State {
-    V2(FmuState),
+    V2(State2),
     V3(usize),
 }
 
@@ -159,7 +146,7 @@ fn wrong_state() -> FmiError {
 /// variant stays unboxed so that its calls take no extra indirection.)
 #[allow(clippy::large_enum_variant)]
 pub enum Slave {
-    V2(InstanceCS),
+    V2(Instance2),
     V3(Instance3),
 }
 
@@ -181,7 +168,7 @@ impl Slave {
     ) -> std::result::Result<(), (String, FmiError)> {
         match self {
             Self::V2(i) => {
-                i.setup_experiment(None, start, Some(stop))
+                i.setup_experiment(start, stop)
                     .map_err(|e| ("fmi2SetupExperiment".into(), FmiError::V2(e)))?;
                 i.enter_initialization_mode()
                     .map_err(|e| ("fmi2EnterInitializationMode".into(), FmiError::V2(e)))?;
@@ -195,24 +182,21 @@ impl Slave {
 
     pub fn exit_initialization(&mut self) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i
-                .exit_initialization_mode()
-                .map(|_| ())
-                .map_err(FmiError::V2),
+            Self::V2(i) => i.exit_initialization_mode().map_err(FmiError::V2),
             Self::V3(i) => i.exit_initialization_mode().map_err(FmiError::V3),
         }
     }
 
     pub fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.get_real(vrs, out).map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.get_real(vrs, out).map_err(FmiError::V2),
             Self::V3(i) => i.get_float64(vrs, out).map_err(FmiError::V3),
         }
     }
 
     pub fn set_real(&mut self, vrs: &[u32], v: &[f64]) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.set_real(vrs, v).map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.set_real(vrs, v).map_err(FmiError::V2),
             Self::V3(i) => i.set_float64(vrs, v).map_err(FmiError::V3),
         }
     }
@@ -223,14 +207,14 @@ impl Slave {
         out: &mut [i32],
     ) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.get_integer(vrs, out).map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.get_integer(vrs, out).map_err(FmiError::V2),
             Self::V3(i) => i.get_int32(vrs, out).map_err(FmiError::V3),
         }
     }
 
     pub fn set_integer(&mut self, vrs: &[u32], v: &[i32]) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.set_integer(vrs, v).map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.set_integer(vrs, v).map_err(FmiError::V2),
             Self::V3(i) => i.set_int32(vrs, v).map_err(FmiError::V3),
         }
     }
@@ -242,7 +226,7 @@ impl Slave {
         out: &mut [i32],
     ) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.get_boolean(vrs, out).map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.get_boolean(vrs, out).map_err(FmiError::V2),
             Self::V3(i) => i.get_boolean(vrs, out).map_err(FmiError::V3),
         }
     }
@@ -250,7 +234,7 @@ impl Slave {
     /// Booleans from 0 / non-zero.
     pub fn set_boolean(&mut self, vrs: &[u32], v: &[i32]) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.set_boolean(vrs, v).map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.set_boolean(vrs, v).map_err(FmiError::V2),
             Self::V3(i) => i.set_boolean(vrs, v).map_err(FmiError::V3),
         }
     }
@@ -295,9 +279,7 @@ impl Slave {
     /// Save the FMU state into `s` (overwritten).
     pub fn update_state(&mut self, s: &State) -> std::result::Result<(), FmiError> {
         match (self, s) {
-            (Self::V2(i), State::V2(s)) => {
-                i.update_fmu_state(s).ok().map(|_| ()).map_err(FmiError::V2)
-            }
+            (Self::V2(i), State::V2(s)) => i.update_fmu_state(*s).map_err(FmiError::V2),
             (Self::V3(i), State::V3(k)) => i.update_fmu_state(*k).map_err(FmiError::V3),
             _ => Err(wrong_state()),
         }
@@ -306,9 +288,7 @@ impl Slave {
     /// Restore the FMU state `s`.
     pub fn set_state(&mut self, s: &State) -> std::result::Result<(), FmiError> {
         match (self, s) {
-            (Self::V2(i), State::V2(s)) => {
-                i.set_fmu_state(s).ok().map(|_| ()).map_err(FmiError::V2)
-            }
+            (Self::V2(i), State::V2(s)) => i.set_fmu_state(*s).map_err(FmiError::V2),
             (Self::V3(i), State::V3(k)) => i.set_fmu_state(*k).map_err(FmiError::V3),
             _ => Err(wrong_state()),
         }
@@ -316,7 +296,7 @@ impl Slave {
 
     pub fn terminate(&mut self) -> std::result::Result<(), FmiError> {
         match self {
-            Self::V2(i) => i.terminate().map(|_| ()).map_err(FmiError::V2),
+            Self::V2(i) => i.terminate().map_err(FmiError::V2),
             Self::V3(i) => i.terminate().map_err(FmiError::V3),
         }
     }
