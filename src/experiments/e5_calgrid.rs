@@ -18,8 +18,9 @@ use super::e5::{Claims, MARGIN, MODES, PERTURBATIONS, STEP};
 use super::e5_status::{Classified, Status, LONG_STOP};
 use super::e5_verdict::{self, Decided};
 use crate::output::Csv;
-use crate::stance::{self, Actuator, Calibration};
+use crate::stance::{self, Actuator, Calibration, Setup};
 use anyhow::{anyhow, Result};
+use hill_physics::delay_pid::ControllerMode;
 use hill_physics::muscle::{statics, MuscleParams};
 use hill_physics::pendulum::PendulumParams;
 use std::fmt::Write;
@@ -99,13 +100,24 @@ pub fn judge(cals: &[(Calibration, bool)], e5: &Decided) -> Result<Vec<Choice>> 
             sim_jobs.extend((0..PERTURBATIONS.len()).map(|p| (c, m, p)));
         }
     }
-    let sims = crate::par::map(&sim_jobs, |&(c, m, p)| {
-        let s = stance::e5_setup(
+    let setup = |&(c, m, p): &(usize, usize, usize)| {
+        stance::e5_setup(
             Actuator::Muscles,
             MODES[m].0,
             PERTURBATIONS[p].0,
             &cals[c].0,
-        );
+        )
+    };
+    // Each distinct run once: without feedback a choice and its literal-gains twin run the same.
+    let keys: Vec<Setup> = sim_jobs.iter().map(|j| run_key(setup(j))).collect();
+    let first: Vec<usize> = keys
+        .iter()
+        .map(|k| keys.iter().position(|x| x == k).unwrap_or(0))
+        .collect();
+    let uniq: Vec<usize> = (0..sim_jobs.len()).filter(|&k| first[k] == k).collect();
+    let runs = crate::par::map(&uniq, |&k| {
+        let (_, _, p) = sim_jobs[k];
+        let s = setup(&sim_jobs[k]);
         let lag = super::e5_status::lag(PERTURBATIONS[p].0);
         // Until decided: SHORT_STOP s first; the long run when that is not clear.
         let tr = stance::in_process(&s, SHORT_STOP, STEP, true)?;
@@ -123,6 +135,11 @@ pub fn judge(cals: &[(Calibration, bool)], e5: &Decided) -> Result<Vec<Choice>> 
     })
     .into_iter()
     .collect::<Result<Vec<_>>>()?;
+    let sims: Vec<Classified> = first
+        .iter()
+        .map(|f| uniq.iter().position(|u| u == f).map(|i| runs[i]))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| anyhow!("calibration grid: a run without its result"))?;
     let mut out = Vec::new();
     for (c, &(cal, literal)) in cals.iter().enumerate() {
         let mut runs = Vec::new();
@@ -154,6 +171,18 @@ pub fn judge(cals: &[(Calibration, bool)], e5: &Decided) -> Result<Vec<Choice>> 
         });
     }
     Ok(out)
+}
+
+/// The setup of a grid run as far as the run depends on it: without feedback the controller
+/// output is 0, so its stimulation change stim_gain * 0 = 0 (`DelayPidParams::stimulation`) leaves
+/// both stimulations at u0 and never saturates the anti-windup, whatever the (finite) stim_gain:
+/// the run is the same for every stim_gain, which is set to 1 here.
+fn run_key(s: Setup) -> Setup {
+    let mut k = s;
+    if k.controller.controller == ControllerMode::None && k.controller.stim_gain.is_finite() {
+        k.controller.stim_gain = 1.0;
+    }
+    k
 }
 
 fn yes(b: bool) -> &'static str {

@@ -1,5 +1,7 @@
 //! The batches of coupled and recorded values: per instance and type the value references to get
 //! or set in one FMI call, and the slots of the master's flat buffers they move from or to.
+//! The connection buffer is numbered so that each instance's coupled outputs of one type are
+//! consecutive slots ([`renumber`]): their get writes straight into the buffer.
 
 use super::super::fmu::VarType;
 use super::super::slave::{FmiError, Slave};
@@ -9,6 +11,25 @@ use super::super::slave::{FmiError, Slave};
 struct TypedBatch {
     vrs: Vec<u32>,
     slots: Vec<usize>,
+    /// The first slot when `slots` are consecutive (`s0, s0 + 1, ...`): the values are got
+    /// straight into the buffer, without the conversion buffer.
+    run: Option<usize>,
+}
+
+impl TypedBatch {
+    fn push(&mut self, vr: u32, slot: usize) {
+        self.vrs.push(vr);
+        self.slots.push(slot);
+        self.update_run();
+    }
+
+    fn update_run(&mut self) {
+        self.run = self
+            .slots
+            .first()
+            .copied()
+            .filter(|&s0| self.slots.iter().enumerate().all(|(k, &s)| s == s0 + k));
+    }
 }
 
 #[derive(Default, Debug, Clone)]
@@ -40,8 +61,27 @@ impl Batch {
             VarType::Integer => &mut self.int,
             _ => &mut self.bool,
         };
-        b.vrs.push(vr);
-        b.slots.push(slot);
+        b.push(vr, slot);
+    }
+
+    /// The slots of this batch, real then integer then boolean.
+    pub(super) fn slots(&self) -> impl Iterator<Item = usize> + '_ {
+        self.real
+            .slots
+            .iter()
+            .chain(&self.int.slots)
+            .chain(&self.bool.slots)
+            .copied()
+    }
+
+    /// Renumber the slots (`new[old]`).
+    pub(super) fn map_slots(&mut self, new: &[usize]) {
+        for b in [&mut self.real, &mut self.int, &mut self.bool] {
+            for s in &mut b.slots {
+                *s = new[*s];
+            }
+            b.update_run();
+        }
     }
 
     /// The longest of the three typed batches.
@@ -61,9 +101,13 @@ impl Batch {
     ) -> std::result::Result<(), FmiError> {
         if !self.real.vrs.is_empty() {
             let n = self.real.vrs.len();
-            inst.get_real(&self.real.vrs, &mut tmp.real[..n])?;
-            for (k, &s) in self.real.slots.iter().enumerate() {
-                buf[s] = tmp.real[k];
+            if let Some(s0) = self.real.run {
+                inst.get_real(&self.real.vrs, &mut buf[s0..s0 + n])?;
+            } else {
+                inst.get_real(&self.real.vrs, &mut tmp.real[..n])?;
+                for (k, &s) in self.real.slots.iter().enumerate() {
+                    buf[s] = tmp.real[k];
+                }
             }
         }
         if !self.int.vrs.is_empty() {
@@ -112,4 +156,15 @@ impl Batch {
         }
         Ok(())
     }
+}
+
+/// The numbering of the connection buffer in which each of `outs` (one batch per instance, in
+/// stepping order) covers consecutive slots per type: `new[old]` for the slots `0..n` the
+/// batches were built with (each slot is the source of exactly one batch entry).
+pub(super) fn renumber(outs: &[Batch], n: usize) -> Vec<usize> {
+    let mut new: Vec<usize> = (0..n).collect();
+    for (k, old) in outs.iter().flat_map(Batch::slots).enumerate() {
+        new[old] = k;
+    }
+    new
 }

@@ -5,7 +5,7 @@
 use super::super::experiment::{split, Loaded, Value};
 use super::super::fmu::{FmuInfo, VarType};
 use super::super::slave::Import;
-use super::batch::Batch;
+use super::batch::{renumber, Batch};
 use super::Prepared;
 use anyhow::{bail, Result};
 use std::collections::BTreeMap;
@@ -179,6 +179,15 @@ impl Prepared {
             .map(Batch::len)
             .max()
             .unwrap_or(0);
+        // The connection buffer numbered by source: each instance's outputs consecutive.
+        let (mut outs, mut ins) = (permute(outs), permute(ins));
+        let new = renumber(&outs, exp.connections.len());
+        for b in outs.iter_mut().chain(ins.iter_mut()) {
+            b.map_slots(&new);
+        }
+        for (_, slot) in &mut rec_from_conn {
+            *slot = new[*slot];
+        }
         Ok(Self {
             scratch_len,
             order: order_idx.iter().map(|&k| names[k].clone()).collect(),
@@ -187,8 +196,8 @@ impl Prepared {
                 let mut slots: Vec<Option<Import>> = imports.into_iter().map(Some).collect();
                 order_idx.iter().filter_map(|&k| slots[k].take()).collect()
             },
-            outs: permute(outs),
-            ins: permute(ins),
+            outs,
+            ins,
             recs: permute(recs),
             recs_rest: permute(recs_rest),
             rec_from_conn,
