@@ -16,7 +16,7 @@ use crate::figure::{self, Layout, Plot, Style, Trace};
 use crate::master::{Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
 use crate::plot::COLORS;
-use crate::stability::delay::{critical_delay, is_stable, stable_fraction, Plant};
+use crate::stability::delay::{controller, critical_delay, is_stable, Plant};
 use crate::stability::Options;
 use crate::stance::{paper_controller, Actuator, Calibration};
 use anyhow::{anyhow, Result};
@@ -68,6 +68,21 @@ fn range(root: &Path, file: &str, name: &str, stride: usize) -> Result<Vec<f64>>
         .collect())
 }
 
+/// One job of the sweep's parallel map: a gain cell (loop, delay index, Kp, Kd) or the paper's
+/// gains (loop, delay index).
+#[derive(Debug, Clone, Copy)]
+enum Job {
+    Cell(usize, usize, f64, f64),
+    Paper(usize, usize),
+}
+
+/// What a [`Job`] gives: the cell's verdict, or the paper's gains' rightmost real part.
+#[derive(Debug, Clone, Copy)]
+enum Done {
+    Stable(bool),
+    Paper(f64),
+}
+
 /// One row of the sweep.
 #[derive(Debug, Clone, Copy)]
 struct Row {
@@ -98,27 +113,71 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
         Actuator::Muscles => Plant::Muscles(&pend, &m),
     };
     let ds = delays();
-    let mut rows = Vec::new();
     let mut grids = Vec::new();
-    for (li, &(a, mode, _)) in LOOPS.iter().enumerate() {
-        let (kps, kds) = if mode == ControllerMode::P {
+    for &(a, mode, _) in &LOOPS {
+        grids.push(if mode == ControllerMode::P {
             (kp(a, 2)?, Vec::new())
         } else {
             (kp(a, 5)?, kd(a)?)
-        };
-        let base = paper_controller(a, mode, 0.1, cal);
-        for &d in &ds {
-            let (stable, points) = stable_fraction(plant(a), &base, mode, d, &kps, &kds, &opt)?;
-            let paper = super::e5_verdict::linear(a, mode, cal, d)?.abscissa;
-            rows.push(Row {
+        });
+    }
+    // Every gain cell of every (loop, delay) and the paper's gains there in one parallel map (the
+    // muscle loops first; no wait for the slowest cell of each delay), counted per (loop, delay)
+    // as `stability::delay::stable_fraction` counts its cells.
+    let mut jobs = Vec::new();
+    for li in (0..LOOPS.len()).rev() {
+        let (kps, kds) = &grids[li];
+        for di in 0..ds.len() {
+            jobs.push(Job::Paper(li, di));
+            if LOOPS[li].1 == ControllerMode::P {
+                jobs.extend(kps.iter().map(|&p| Job::Cell(li, di, p, 0.0)));
+            } else {
+                for &p in kps {
+                    jobs.extend(kds.iter().map(|&d| Job::Cell(li, di, p, d)));
+                }
+            }
+        }
+    }
+    let done = crate::par::map(&jobs, |job| -> Result<Done> {
+        match *job {
+            Job::Cell(li, di, p, d) => {
+                let (a, mode, _) = LOOPS[li];
+                let base = paper_controller(a, mode, 0.1, cal);
+                let c = controller(&base, mode, ds[di], p, d);
+                Ok(Done::Stable(is_stable(plant(a), &c, &opt)?))
+            }
+            Job::Paper(li, di) => {
+                let (a, mode, _) = LOOPS[li];
+                Ok(Done::Paper(
+                    super::e5_verdict::linear(a, mode, cal, ds[di])?.abscissa,
+                ))
+            }
+        }
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>>>()?;
+    let mut rows = Vec::new();
+    for li in 0..LOOPS.len() {
+        for (di, &d) in ds.iter().enumerate() {
+            let mut row = Row {
                 loop_: li,
                 delay: d,
-                stable,
-                points,
-                paper,
-            });
+                stable: 0,
+                points: 0,
+                paper: f64::NAN,
+            };
+            for (job, r) in jobs.iter().zip(&done) {
+                match (*job, *r) {
+                    (Job::Cell(l, k, _, _), Done::Stable(s)) if (l, k) == (li, di) => {
+                        row.points += 1;
+                        row.stable += usize::from(s);
+                    }
+                    (Job::Paper(l, k), Done::Paper(x)) if (l, k) == (li, di) => row.paper = x,
+                    _ => {}
+                }
+            }
+            rows.push(row);
         }
-        grids.push((kps, kds));
     }
     let mut csv = Csv::new(&[
         "actuator",
@@ -142,18 +201,20 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
         ]);
     }
     write_atomic(out, "e5_delay_sweep.csv", &csv.into_bytes())?;
-    // Critical delays.
+    // Critical delays (the four loops' bisections in parallel).
+    let papers = crate::par::map(&LOOPS, |&(a, mode, _)| {
+        critical_delay(&ds, |d| {
+            is_stable(plant(a), &paper_controller(a, mode, d, cal), &opt)
+        })
+    });
     let mut crit = Vec::new();
-    for (li, &(a, mode, _)) in LOOPS.iter().enumerate() {
+    for (li, paper) in papers.into_iter().enumerate() {
         let any = rows
             .iter()
             .filter(|r| r.loop_ == li && r.stable > 0)
             .map(|r| r.delay)
             .fold(None, |m: Option<f64>, d| Some(m.map_or(d, |m| m.max(d))));
-        let paper = critical_delay(&ds, |d| {
-            is_stable(plant(a), &paper_controller(a, mode, d, cal), &opt)
-        })?;
-        crit.push((any, paper));
+        crit.push((any, paper?));
     }
     let mut ccsv = Csv::new(&[
         "actuator",
