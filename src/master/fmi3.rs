@@ -1,5 +1,6 @@
 //! FMI 3.0 co-simulation import: the archive unpacked into a temporary folder, the binary loaded
-//! through the `fmi-sys` crate's bindings (the `fmi` crate 0.8's own FMI 3.0 importer reads our
+//! once through the `fmi-sys` crate's bindings (shared by the instances; the get / set and
+//! fmi3DoStep calls of the stepping loop through function pointers resolved at import) (the `fmi` crate 0.8's own FMI 3.0 importer reads our
 //! FMUs, `tests/fmi3_import.rs`, but its FMU-state functions are compiled out), and one
 //! instance: initialization, get / set of
 //! Float64, Int32 and Boolean, fmi3DoStep, FMU states, terminate. The variable table comes from
@@ -32,6 +33,45 @@ impl std::fmt::Display for Status3 {
 /// fmi3Discard.
 pub const DISCARD: Status3 = Status3(2);
 
+type GetF64 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut f64, usize) -> u32;
+type SetF64 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *const f64, usize) -> u32;
+type GetI32 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut i32, usize) -> u32;
+type SetI32 = unsafe extern "C" fn(*mut c_void, *const u32, usize, *const i32, usize) -> u32;
+type GetBool = unsafe extern "C" fn(*mut c_void, *const u32, usize, *mut bool, usize) -> u32;
+type SetBool = unsafe extern "C" fn(*mut c_void, *const u32, usize, *const bool, usize) -> u32;
+type DoStep = unsafe extern "C" fn(
+    *mut c_void,
+    f64,
+    f64,
+    bool,
+    *mut bool,
+    *mut bool,
+    *mut bool,
+    *mut f64,
+) -> u32;
+
+/// The functions of the stepping loop, resolved once per binary (one indirect call each).
+#[derive(Clone, Copy)]
+struct Hot {
+    get_float64: GetF64,
+    set_float64: SetF64,
+    get_int32: GetI32,
+    set_int32: SetI32,
+    get_boolean: GetBool,
+    set_boolean: SetBool,
+    do_step: DoStep,
+}
+
+/// The function pointer of a symbol the import checked.
+macro_rules! resolved {
+    ($lib:expr, $name:ident) => {
+        *$lib
+            .$name
+            .as_ref()
+            .map_err(|e| anyhow!("{}: {e}", stringify!($name)))?
+    };
+}
+
 /// fmi3OK and fmi3Warning pass; every other status is an error.
 fn check(s: u32) -> Result<(), Status3> {
     if s <= 1 {
@@ -61,6 +101,7 @@ pub fn platform_binary(model_identifier: &str) -> String {
 /// One FMI 3.0 FMU, unpacked and its binary loaded once; instances share the library.
 pub struct Import3 {
     lib: Arc<Fmi3Binding>,
+    hot: Hot,
     token: CString,
     resources: Option<CString>,
     /// The unpacked archive (removed when the import is dropped, after every instance).
@@ -132,8 +173,18 @@ impl Import3 {
         } else {
             None
         };
+        let hot = Hot {
+            get_float64: resolved!(lib, fmi3GetFloat64),
+            set_float64: resolved!(lib, fmi3SetFloat64),
+            get_int32: resolved!(lib, fmi3GetInt32),
+            set_int32: resolved!(lib, fmi3SetInt32),
+            get_boolean: resolved!(lib, fmi3GetBoolean),
+            set_boolean: resolved!(lib, fmi3SetBoolean),
+            do_step: resolved!(lib, fmi3DoStep),
+        };
         Ok(Self {
             lib: Arc::new(lib),
+            hot,
             token: CString::new(info.guid.as_str()).context("instantiationToken")?,
             resources,
             _dir: Arc::new(dir),
@@ -166,6 +217,7 @@ impl Import3 {
             bail!("fmi3InstantiateCoSimulation returned NULL");
         }
         Ok(Instance3 {
+            hot: self.hot,
             lib: Arc::clone(&self.lib),
             ptr,
             states: Vec::new(),
@@ -221,6 +273,7 @@ pub struct Stepped {
 
 /// One FMI 3.0 co-simulation instance (freed on drop, after its FMU states).
 pub struct Instance3 {
+    hot: Hot,
     lib: Arc<Fmi3Binding>,
     ptr: *mut c_void,
     states: Vec<*mut c_void>,
@@ -262,37 +315,25 @@ impl Instance3 {
     pub fn get_float64(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), Status3> {
         let n = vrs.len().min(out.len());
         // SAFETY: see the impl comment.
-        check(unsafe {
-            self.lib
-                .fmi3GetFloat64(self.ptr, vrs.as_ptr(), n, out.as_mut_ptr(), n)
-        })
+        check(unsafe { (self.hot.get_float64)(self.ptr, vrs.as_ptr(), n, out.as_mut_ptr(), n) })
     }
 
     pub fn set_float64(&mut self, vrs: &[u32], v: &[f64]) -> Result<(), Status3> {
         let n = vrs.len().min(v.len());
         // SAFETY: see the impl comment.
-        check(unsafe {
-            self.lib
-                .fmi3SetFloat64(self.ptr, vrs.as_ptr(), n, v.as_ptr(), n)
-        })
+        check(unsafe { (self.hot.set_float64)(self.ptr, vrs.as_ptr(), n, v.as_ptr(), n) })
     }
 
     pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Result<(), Status3> {
         let n = vrs.len().min(out.len());
         // SAFETY: see the impl comment.
-        check(unsafe {
-            self.lib
-                .fmi3GetInt32(self.ptr, vrs.as_ptr(), n, out.as_mut_ptr(), n)
-        })
+        check(unsafe { (self.hot.get_int32)(self.ptr, vrs.as_ptr(), n, out.as_mut_ptr(), n) })
     }
 
     pub fn set_int32(&mut self, vrs: &[u32], v: &[i32]) -> Result<(), Status3> {
         let n = vrs.len().min(v.len());
         // SAFETY: see the impl comment.
-        check(unsafe {
-            self.lib
-                .fmi3SetInt32(self.ptr, vrs.as_ptr(), n, v.as_ptr(), n)
-        })
+        check(unsafe { (self.hot.set_int32)(self.ptr, vrs.as_ptr(), n, v.as_ptr(), n) })
     }
 
     /// fmi3GetBoolean into 0 / 1 (the master's FMI 2.0 convention).
@@ -301,8 +342,7 @@ impl Instance3 {
         self.bools.resize(n.max(self.bools.len()), false);
         // SAFETY: see the impl comment.
         check(unsafe {
-            self.lib
-                .fmi3GetBoolean(self.ptr, vrs.as_ptr(), n, self.bools.as_mut_ptr(), n)
+            (self.hot.get_boolean)(self.ptr, vrs.as_ptr(), n, self.bools.as_mut_ptr(), n)
         })?;
         for (o, b) in out.iter_mut().zip(&self.bools[..n]) {
             *o = i32::from(*b);
@@ -318,10 +358,7 @@ impl Instance3 {
             *b = *x != 0;
         }
         // SAFETY: see the impl comment.
-        check(unsafe {
-            self.lib
-                .fmi3SetBoolean(self.ptr, vrs.as_ptr(), n, self.bools.as_ptr(), n)
-        })
+        check(unsafe { (self.hot.set_boolean)(self.ptr, vrs.as_ptr(), n, self.bools.as_ptr(), n) })
     }
 
     /// fmi3DoStep; fmi3OK / fmi3Warning with terminateSimulation, or the status.
@@ -329,7 +366,7 @@ impl Instance3 {
         let (mut ehn, mut term, mut early, mut last) = (false, false, false, t);
         // SAFETY: see the impl comment; the four out-pointers are locals.
         check(unsafe {
-            self.lib.fmi3DoStep(
+            (self.hot.do_step)(
                 self.ptr, t, h, no_prior, &mut ehn, &mut term, &mut early, &mut last,
             )
         })?;
