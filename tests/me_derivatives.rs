@@ -76,6 +76,37 @@ fn muscle_derivatives_are_the_force_balance_and_hatze() {
 }
 
 #[test]
+fn muscle_counts_each_flagged_evaluation_as_a_numerical_event() {
+    // Without serial damping a tendon force above the eccentric limit has no balancing v_CE
+    // (branch mismatch, hill_physics::muscle::quadratic_root): each such derivative evaluation is
+    // one numerical event, counted by the physics' own flag.
+    type M = hill_fmus::muscle::Muscle;
+    let p = MuscleParams {
+        d_se: 0.0,
+        ..MuscleParams::default()
+    }
+    .validate()
+    .unwrap();
+    let mut rng = Rng(7);
+    let mut v = Values::start(M::VARIABLES);
+    v.real[idx::<M>("D_SE")] = 0.0;
+    let mut m: M = initialized(&mut v);
+    let start = v.integer[idx::<M>("numerical_events")];
+    let mut flagged = 0;
+    for _ in 0..500 {
+        let x = [rng.range(0.05, 0.15), rng.range(0.0, 1.0)];
+        let (l_mtc, v_mtc) = (rng.range(0.30, 0.40), rng.range(-0.5, 0.5));
+        v.real[idx::<M>("l_MTC")] = l_mtc;
+        v.real[idx::<M>("v_MTC")] = v_mtc;
+        m.me_set_states(&x).unwrap();
+        m.me_evaluate(&mut v, 0.0, &mut NullLog).unwrap();
+        flagged += i32::from(phys::evaluate(&p, x[0], x[1], l_mtc, v_mtc).flag.is_event());
+        assert_eq!(v.integer[idx::<M>("numerical_events")] - start, flagged);
+    }
+    assert!(flagged > 10, "only {flagged} of 500 points were flagged");
+}
+
+#[test]
 fn pendulum_derivatives_are_the_equation_of_motion() {
     type M = hill_fmus::pendulum::Pendulum;
     let p = PendulumParams::default();

@@ -167,7 +167,8 @@ pub struct Experiment {
 
 impl Experiment {
     /// Every run of the experiment: cases (or one unnamed case) times the sweep's cartesian
-    /// product (the runs of [`super::Prepared::points`], in the same order).
+    /// product, in this order (the co-simulation's [`super::Prepared::points`] and the monolithic
+    /// mode both run these).
     pub fn points(&self) -> Vec<(String, BTreeMap<String, Value>)> {
         let mut points: Vec<(String, BTreeMap<String, Value>)> = if self.cases.is_empty() {
             vec![(String::new(), BTreeMap::new())]

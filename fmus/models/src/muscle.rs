@@ -320,18 +320,25 @@ impl Muscle {
     }
 
     /// The outputs for `inputs` written to `v`, their numerical events logged (`context` names
-    /// the caller in an error: co-simulation's inputs or the Model Exchange evaluation).
+    /// the caller in an error: co-simulation's inputs or the Model Exchange evaluation). With
+    /// `count`, a flagged v_CE solution also counts in `numerical_events`: in Model Exchange each
+    /// evaluation is a right-hand side of the importer's solver, as the substeps' evaluations are
+    /// in a co-simulation step (whose output evaluation does not count).
     fn evaluate(
         &mut self,
         v: &mut Values,
         inputs: &MuscleInputs,
         context: &str,
+        count: bool,
         t: f64,
         log: &mut dyn Log,
     ) -> Result<(), ModelError> {
         let o = self
             .outputs(inputs)
             .map_err(|e| model_error(context, e))?;
+        if let (true, Some(m)) = (count, self.m.as_mut()) {
+            m.events.record(o.flag);
+        }
         report_events(
             &MuscleEvents::default(),
             &MuscleEvents::default(),
@@ -481,7 +488,7 @@ impl FmuModel for Muscle {
         self.hold
             .update(v.real[L_MTC], v.real[V_MTC], v.real[A_MTC], t);
         let inputs = self.inputs_at(v, t);
-        self.evaluate(v, &inputs, "inputs", t, log)
+        self.evaluate(v, &inputs, "inputs", false, t, log)
     }
 
     /// Model Exchange: the states l_CE and gamma with their derivatives v_CE (the force balance
@@ -557,7 +564,7 @@ impl FmuModel for Muscle {
             l_mtc: v.real[L_MTC],
             v_mtc: v.real[V_MTC],
         };
-        self.evaluate(v, &inputs, "Model Exchange evaluation", t, log)
+        self.evaluate(v, &inputs, "Model Exchange evaluation", true, t, log)
     }
 
     fn me_event_indicators(&self, v: &Values, _t: f64, z: &mut [f64]) {

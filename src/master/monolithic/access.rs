@@ -9,7 +9,8 @@ use fmi::fmi2::Fmi2Error;
 
 /// One instance of a run.
 pub(super) enum Inst {
-    Me(InstanceME),
+    /// Boxed: an FMI 2.0 ME instance is about ten times the size of a co-simulation one.
+    Me(Box<InstanceME>),
     Cs(Slave),
 }
 

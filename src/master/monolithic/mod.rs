@@ -96,7 +96,7 @@ impl Default for Options {
 /// One instance: part of the ODE (Model Exchange), or sampled (co-simulation).
 enum Kind {
     Me {
-        import: Fmi2Import,
+        import: Box<Fmi2Import>,
         desc: MeDesc,
         /// Offset of its states in the ODE's state vector.
         offset: usize,
@@ -200,7 +200,7 @@ impl Monolithic {
                         )
                     )),
                 };
-                let import = me_import(&info)?;
+                let import = Box::new(me_import(&info)?);
                 let offset = n_x;
                 n_x += desc.n_states;
                 n_z += desc.n_indicators;

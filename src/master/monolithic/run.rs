@@ -91,7 +91,7 @@ impl<'a> Run<'a> {
                         .map_err(|e| me_err(name, "fmi2SetupExperiment", t0, e))?;
                     i.enter_initialization_mode()
                         .map_err(|e| me_err(name, "fmi2EnterInitializationMode", t0, e))?;
-                    Inst::Me(i)
+                    Inst::Me(Box::new(i))
                 }
                 Kind::Cs(import) => {
                     let mut s = import

@@ -207,30 +207,10 @@ impl Prepared {
         })
     }
 
-    /// Every run of the experiment: cases (or one unnamed case) times the sweep's cartesian product.
+    /// Every run of the experiment: cases (or one unnamed case) times the sweep's cartesian
+    /// product ([`super::super::Experiment::points`]).
     pub fn points(&self) -> Vec<(String, BTreeMap<String, Value>)> {
-        let exp = &self.loaded.exp;
-        let cases: Vec<(String, BTreeMap<String, Value>)> = if exp.cases.is_empty() {
-            vec![(String::new(), BTreeMap::new())]
-        } else {
-            exp.cases
-                .iter()
-                .map(|c| (c.name.clone(), c.set.clone()))
-                .collect()
-        };
-        let mut points = cases;
-        for (var, values) in &exp.sweep {
-            let mut next = Vec::new();
-            for (name, set) in &points {
-                for v in values {
-                    let mut s = set.clone();
-                    s.insert(var.clone(), v.clone());
-                    next.push((name.clone(), s));
-                }
-            }
-            points = next;
-        }
-        points
+        self.loaded.exp.points()
     }
 }
 

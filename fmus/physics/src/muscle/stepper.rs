@@ -95,7 +95,8 @@ pub struct MuscleEvents {
 }
 
 impl MuscleEvents {
-    fn record(&mut self, flag: VceFlag) {
+    /// Count `flag` if it is one ([`VceFlag::is_event`]).
+    pub fn record(&mut self, flag: VceFlag) {
         match flag {
             VceFlag::NegativeDiscriminant { discriminant } => {
                 self.negative_discriminant += 1;
