@@ -16,9 +16,12 @@ impl<const N: usize, F: FnMut(f64, &[f64; N], &mut [f64; N])> Rhs<N> for F {
     }
 }
 
-// Dormand-Prince 5(4) tableau.
-const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
-const A: [[f64; 6]; 7] = [
+// Dormand-Prince 5(4) tableau (public: the master's monolithic mode steps the same scheme on
+// state vectors of any length, `src/master/monolithic/dopri.rs`).
+/// The nodes c of the Dormand-Prince 5(4) tableau.
+pub const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
+/// The coefficients a of the Dormand-Prince 5(4) tableau (row s: stage s).
+pub const A: [[f64; 6]; 7] = [
     [0.0; 6],
     [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
     [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
@@ -49,7 +52,7 @@ const A: [[f64; 6]; 7] = [
     ],
 ];
 /// 5th-order weights (equal to the last row of A: the FSAL property).
-const B5: [f64; 7] = [
+pub const B5: [f64; 7] = [
     35.0 / 384.0,
     0.0,
     500.0 / 1113.0,
@@ -59,7 +62,7 @@ const B5: [f64; 7] = [
     0.0,
 ];
 /// 4th-order embedded weights.
-const B4: [f64; 7] = [
+pub const B4: [f64; 7] = [
     5179.0 / 57600.0,
     0.0,
     7571.0 / 16695.0,

@@ -1,52 +1,14 @@
 //! The Dormand-Prince 5(4) step of the monolithic mode on a state vector of any length, with
 //! its embedded error estimate and its 4th-order continuous extension (Hairer, Norsett and
 //! Wanner, Solving ODEs I, section II.6, the dense output of DOPRI5), used to locate state
-//! events inside an accepted step.
+//! events inside an accepted step. The tableau is `hill_physics::ode`'s, the one the models'
+//! integrators use.
 
 // The loops index the tableau and the stages by stage and component, as the formulas do.
 #![allow(clippy::needless_range_loop)]
 
-const C: [f64; 7] = [0.0, 1.0 / 5.0, 3.0 / 10.0, 4.0 / 5.0, 8.0 / 9.0, 1.0, 1.0];
-const A: [[f64; 6]; 7] = [
-    [0.0; 6],
-    [1.0 / 5.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-    [3.0 / 40.0, 9.0 / 40.0, 0.0, 0.0, 0.0, 0.0],
-    [44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0, 0.0, 0.0, 0.0],
-    [
-        19372.0 / 6561.0,
-        -25360.0 / 2187.0,
-        64448.0 / 6561.0,
-        -212.0 / 729.0,
-        0.0,
-        0.0,
-    ],
-    [
-        9017.0 / 3168.0,
-        -355.0 / 33.0,
-        46732.0 / 5247.0,
-        49.0 / 176.0,
-        -5103.0 / 18656.0,
-        0.0,
-    ],
-    [
-        35.0 / 384.0,
-        0.0,
-        500.0 / 1113.0,
-        125.0 / 192.0,
-        -2187.0 / 6784.0,
-        11.0 / 84.0,
-    ],
-];
-/// 5th-order weights minus the embedded 4th-order ones (the error estimate).
-const E: [f64; 7] = [
-    35.0 / 384.0 - 5179.0 / 57600.0,
-    0.0,
-    500.0 / 1113.0 - 7571.0 / 16695.0,
-    125.0 / 192.0 - 393.0 / 640.0,
-    -2187.0 / 6784.0 + 92097.0 / 339200.0,
-    11.0 / 84.0 - 187.0 / 2100.0,
-    -1.0 / 40.0,
-];
+use hill_physics::ode::{A, B4, B5, C};
+
 /// The coefficients of the continuous extension.
 const D: [f64; 7] = [
     -12715105075.0 / 11282082432.0,
@@ -118,7 +80,7 @@ impl Dopri {
         for i in 0..n {
             let mut e = 0.0;
             for s in 0..7 {
-                e += h * E[s] * self.k[s][i];
+                e += h * (B5[s] - B4[s]) * self.k[s][i];
             }
             let sc = atol[i] + rtol * y[i].abs().max(self.y_new[i].abs());
             sum += (e / sc) * (e / sc);
