@@ -26,7 +26,7 @@ use crate::output::write_atomic;
 use anyhow::{anyhow, bail, Context, Result};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::{Read, Write as _};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Name of the parameter set holding the start values (ecos applies a parameter set only when it
@@ -55,15 +55,7 @@ struct Model {
 }
 
 fn read_model(path: &Path) -> Result<Model> {
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("FMU {} cannot be opened", path.display()))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| anyhow!("FMU {} is not a valid zip archive: {e}", path.display()))?;
-    let mut xml = String::new();
-    zip.by_name("modelDescription.xml")
-        .map_err(|_| anyhow!("FMU {} has no modelDescription.xml", path.display()))?
-        .read_to_string(&mut xml)
-        .with_context(|| format!("FMU {}: reading modelDescription.xml", path.display()))?;
+    let xml = crate::master::fmu::model_description(path)?;
     let doc = roxmltree::Document::parse(&xml).map_err(|e| {
         anyhow!(
             "FMU {}: modelDescription.xml is malformed: {e}",

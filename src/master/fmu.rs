@@ -52,6 +52,31 @@ pub struct FmuInfo {
     pub vars: HashMap<String, VarInfo>,
 }
 
+/// The text of the modelDescription.xml of the FMU file at `path` (an error naming the file
+/// when it cannot be opened, is not a zip archive or has no modelDescription.xml).
+pub fn model_description(path: &Path) -> Result<String> {
+    let file = std::fs::File::open(path)
+        .with_context(|| format!("FMU {} cannot be opened", path.display()))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| anyhow!("FMU {} is not a valid zip archive: {e}", path.display()))?;
+    read_model_description(&mut zip, path)
+}
+
+/// The modelDescription.xml of the opened archive of the FMU at `path`.
+fn read_model_description(zip: &mut zip::ZipArchive<std::fs::File>, path: &Path) -> Result<String> {
+    let mut xml = String::new();
+    zip.by_name("modelDescription.xml")
+        .map_err(|_| {
+            anyhow!(
+                "FMU {} has no modelDescription.xml at its root",
+                path.display()
+            )
+        })?
+        .read_to_string(&mut xml)
+        .with_context(|| format!("FMU {}: reading modelDescription.xml", path.display()))?;
+    Ok(xml)
+}
+
 impl FmuInfo {
     /// Open and check an FMU file. Fails with a message naming the file for: a missing file, a
     /// file that is not a zip, an entry whose path leaves the archive's root, a missing or
@@ -77,16 +102,7 @@ impl FmuInfo {
             }
             names.push(name);
         }
-        let mut xml = String::new();
-        zip.by_name("modelDescription.xml")
-            .map_err(|_| {
-                anyhow!(
-                    "FMU {} has no modelDescription.xml at its root",
-                    path.display()
-                )
-            })?
-            .read_to_string(&mut xml)
-            .with_context(|| format!("FMU {}: reading modelDescription.xml", path.display()))?;
+        let xml = read_model_description(&mut zip, path)?;
         let doc = roxmltree::Document::parse(&xml).map_err(|e| {
             anyhow!(
                 "FMU {}: modelDescription.xml is malformed: {e}",

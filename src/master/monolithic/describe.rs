@@ -3,10 +3,9 @@
 //! and event indicators, and the ModelStructure dependencies of its outputs and derivatives on
 //! its inputs (FMI 2.0, section 2.2.8), which order the connections inside a right-hand side.
 
-use super::super::fmu::FmuInfo;
-use anyhow::{anyhow, Context, Result};
+use super::super::fmu::{model_description, FmuInfo};
+use anyhow::{anyhow, Result};
 use std::collections::HashMap;
-use std::io::Read;
 
 /// The Model Exchange interface of one FMU.
 #[derive(Debug, Clone)]
@@ -42,15 +41,7 @@ impl MeDesc {
 /// has no `<ModelExchange>` element.
 pub(super) fn describe(info: &FmuInfo) -> Result<Option<MeDesc>> {
     let path = &info.path;
-    let file = std::fs::File::open(path)
-        .with_context(|| format!("FMU {} cannot be opened", path.display()))?;
-    let mut zip = zip::ZipArchive::new(file)
-        .map_err(|e| anyhow!("FMU {} is not a valid zip archive: {e}", path.display()))?;
-    let mut xml = String::new();
-    zip.by_name("modelDescription.xml")
-        .map_err(|_| anyhow!("FMU {} has no modelDescription.xml", path.display()))?
-        .read_to_string(&mut xml)
-        .with_context(|| format!("FMU {}: reading modelDescription.xml", path.display()))?;
+    let xml = model_description(path)?;
     let doc = roxmltree::Document::parse(&xml)
         .map_err(|e| anyhow!("FMU {}: modelDescription.xml: {e}", path.display()))?;
     let root = doc.root_element();
