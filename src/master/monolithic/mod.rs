@@ -50,8 +50,9 @@ mod run;
 
 pub use run::Stats;
 
-use super::experiment::{split, Loaded};
+use super::experiment::Loaded;
 use super::fmu::{FmuInfo, VarInfo, VarType};
+use super::sim::resolve;
 use super::slave::{FmiVersion, Import};
 use anyhow::{anyhow, bail, Result};
 use describe::MeDesc;
@@ -213,26 +214,7 @@ impl Monolithic {
             infos.push(info);
             kinds.push(kind);
         }
-        let var = |r: &str| -> Result<(usize, VarInfo)> {
-            let (i, v) = split(r).ok_or_else(|| anyhow!("\"{r}\" is not instance.variable"))?;
-            let k = names
-                .iter()
-                .position(|m| m == i)
-                .ok_or_else(|| loaded.err(r, format!("unknown FMU instance \"{i}\"")))?;
-            let info = infos[k].vars.get(v).cloned().ok_or_else(|| {
-                loaded.err(
-                    r,
-                    format!(
-                        "FMU {} (instance \"{i}\") has no variable \"{v}\"",
-                        infos[k].model_identifier
-                    ),
-                )
-            })?;
-            if info.ty == VarType::String {
-                bail!(loaded.err(r, format!("\"{r}\" is a String variable")));
-            }
-            Ok((k, info))
-        };
+        let var = |r: &str| resolve(&loaded, &names, &infos, r);
         let is_me = |k: usize| matches!(kinds[k], Kind::Me { .. });
         let mut conns = Vec::new();
         for c in &exp.connections {

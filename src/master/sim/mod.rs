@@ -17,6 +17,7 @@
 mod batch;
 mod fixed;
 mod prepare;
+pub(super) use prepare::resolve;
 mod probe;
 mod rows;
 mod step;

@@ -3,7 +3,7 @@
 //! [`Prepared::points`], the runs of the file.
 
 use super::super::experiment::{split, Loaded, Value};
-use super::super::fmu::{FmuInfo, VarType};
+use super::super::fmu::{FmuInfo, VarInfo, VarType};
 use super::super::slave::Import;
 use super::batch::{renumber, Batch};
 use super::Prepared;
@@ -52,25 +52,7 @@ impl Prepared {
             }
             infos.push(info);
         }
-        let idx = |n: &str| names.iter().position(|m| m == n);
-        let var = |r: &str| -> Result<(usize, super::super::fmu::VarInfo)> {
-            let (i, v) = split(r)
-                .ok_or_else(|| loaded.err(r, format!("\"{r}\" is not instance.variable")))?;
-            let k = idx(i).ok_or_else(|| loaded.err(r, format!("unknown FMU instance \"{i}\"")))?;
-            let info = infos[k].vars.get(v).cloned().ok_or_else(|| {
-                loaded.err(
-                    r,
-                    format!(
-                        "FMU {} (instance \"{i}\") has no variable \"{v}\"",
-                        infos[k].model_identifier
-                    ),
-                )
-            })?;
-            if info.ty == VarType::String {
-                bail!(loaded.err(r, format!("\"{r}\" is a String variable; only Real, Integer and Boolean are supported")));
-            }
-            Ok((k, info))
-        };
+        let var = |r: &str| resolve(&loaded, &names, &infos, r);
         // Connections: output -> input, same type, same unit.
         let mut graph: Vec<Vec<usize>> = vec![Vec::new(); names.len()];
         let mut outs = vec![Batch::default(); names.len()];
@@ -212,6 +194,39 @@ impl Prepared {
     pub fn points(&self) -> Vec<(String, BTreeMap<String, Value>)> {
         self.loaded.exp.points()
     }
+}
+
+/// The instance index and the variable of the reference `r` ("instance.variable") among the
+/// instances `names` with their FMUs `infos`: an error naming the line of the file for a
+/// malformed reference, an unknown instance or variable, or a String variable.
+pub(in crate::master) fn resolve(
+    loaded: &Loaded,
+    names: &[String],
+    infos: &[FmuInfo],
+    r: &str,
+) -> Result<(usize, VarInfo)> {
+    let (i, v) =
+        split(r).ok_or_else(|| loaded.err(r, format!("\"{r}\" is not instance.variable")))?;
+    let k = names
+        .iter()
+        .position(|m| m == i)
+        .ok_or_else(|| loaded.err(r, format!("unknown FMU instance \"{i}\"")))?;
+    let info = infos[k].vars.get(v).cloned().ok_or_else(|| {
+        loaded.err(
+            r,
+            format!(
+                "FMU {} (instance \"{i}\") has no variable \"{v}\"",
+                infos[k].model_identifier
+            ),
+        )
+    })?;
+    if info.ty == VarType::String {
+        bail!(loaded.err(
+            r,
+            format!("\"{r}\" is a String variable; only Real, Integer and Boolean are supported")
+        ));
+    }
+    Ok((k, info))
 }
 
 /// Gauss-Seidel order of the instances (indices into declaration order): Kahn's algorithm on the
