@@ -176,6 +176,11 @@ pub fn index_html(root: &Path, id: &str, xml: &str, plot: &str) -> Result<String
         .to_string();
     let conventions = std::fs::read_to_string(root.join("docs").join("conventions.md"))
         .context("reading docs/conventions.md")?;
+    let interfaces = if xml.contains("<ModelExchange") {
+        "co-simulation and Model Exchange"
+    } else {
+        "co-simulation"
+    };
     let mut h = String::new();
     let _ = write!(
         h,
@@ -183,7 +188,7 @@ pub fn index_html(root: &Path, id: &str, xml: &str, plot: &str) -> Result<String
          <style>body{{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}}\
          table{{border-collapse:collapse;font-size:90%}}td,th{{border:1px solid #ccc;padding:2px 6px;\
          vertical-align:top}}pre{{background:#f4f4f4;padding:6px;overflow-x:auto}}</style>\n\
-         </head><body>\n<p><em>FMI 2.0 co-simulation FMU <code>{id}</code> of hill_cosim, the reference \
+         </head><body>\n<p><em>FMI 2.0 FMU <code>{id}</code> ({interfaces}) of hill_cosim, the reference \
          implementation of the Hill-type muscle models of Schmitt, G&uuml;nther, Rupp, Bayer, H&auml;ufle, \
          <q>Theoretical Hill-Type Muscle and Stability: Numerical Model and Application</q>, Comput. Math. \
          Methods Med. 2013, 570878 (doi:10.1155/2013/570878), with the muscle-tendon model of Haeufle, \

@@ -134,7 +134,7 @@ fn package(update: bool, platforms: &[platforms::Platform]) -> Result<()> {
             .iter()
             .map(|(n, b)| (n.clone(), b.as_slice()))
             .collect();
-        let index3 = index.replace("FMI 2.0 co-simulation FMU", "FMI 3.0 co-simulation FMU");
+        let index3 = index.replace("FMI 2.0 FMU", "FMI 3.0 FMU");
         let documentation = [("index.html", index3), ("LICENSE.txt", license.clone())];
         let dest = out_dir.join("fmi3").join(format!("{id}.fmu"));
         let xml3 = (m.model_description3)();
