@@ -189,7 +189,8 @@ def check_extra(fmu: Path) -> Result:
         res.problems.append("no <CoSimulation> element")
     else:
         mid = cs.get("modelIdentifier", "")
-        folders = (["x86_64-linux", "x86_64-windows", "x86_64-darwin", "aarch64-darwin"]
+        folders = (["x86_64-linux", "aarch64-linux", "x86_64-windows", "x86_64-darwin",
+                    "aarch64-darwin"]
                    if v3 else ["linux64"])
         for folder in folders:
             ext = {"x86_64-windows": "dll", "x86_64-darwin": "dylib",

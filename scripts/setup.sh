@@ -3,16 +3,20 @@
 # - Debian packages: fonts-dejavu-core (figure labels), libclang-dev (bindgen of the `fmi` crate's
 #   fmi-sys, used by the Rust importer tests), libtbb12 (the ecos library of ecospy,
 #   tests/python/test_ecos.py), gcc-mingw-w64-x86-64 (the linker of the win64 FMU binaries) and
-#   wine64 (runs the win64 binaries in the tests);
-# - the rustup targets of the FMU platforms (x86_64-pc-windows-gnu, x86_64-apple-darwin,
-#   aarch64-apple-darwin) and cargo-zigbuild (links the linux64 binaries against a glibc 2.17
-#   floor and the universal2 macOS dylibs, with zig from the venv's `ziglang`);
+#   wine64 (runs the win64 binaries in the tests); qemu-user (runs aarch64 Linux programs) and
+#   gcc-aarch64-linux-gnu (the linker of the aarch64 test programs, with the aarch64 glibc of
+#   libc6-arm64-cross that qemu loads them with), for scripts/test-aarch64.sh;
+# - the rustup targets of the FMU platforms (x86_64-pc-windows-gnu, aarch64-unknown-linux-gnu,
+#   x86_64-apple-darwin, aarch64-apple-darwin) and cargo-zigbuild (links the linux64 and
+#   aarch64-linux binaries against a glibc 2.17 floor and the universal2 macOS dylibs, with zig
+#   from the venv's `ziglang`);
 # - the Python venv with the pinned packages of requirements.txt.
 # A step that fails stops the script with its message: packaging never ships fewer platforms.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need=()
-for pkg in libclang-dev fonts-dejavu-core libtbb12 gcc-mingw-w64-x86-64 wine64; do
+for pkg in libclang-dev fonts-dejavu-core libtbb12 gcc-mingw-w64-x86-64 wine64 \
+  qemu-user gcc-aarch64-linux-gnu libc6-arm64-cross; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then
@@ -20,7 +24,7 @@ if [ ${#need[@]} -gt 0 ]; then
   apt-get update -qq
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${need[@]}" >/dev/null
 fi
-targets=(x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin)
+targets=(x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin aarch64-unknown-linux-gnu)
 sysroot="$(rustc --print sysroot)"
 for t in "${targets[@]}"; do
   if [ ! -d "$sysroot/lib/rustlib/$t/lib" ]; then

@@ -1,11 +1,14 @@
-//! `cargo xtask package [--check-stale] [--platform linux64,win64,darwin64]`: write
+//! `cargo xtask package [--check-stale] [--platform linux64,win64,aarch64-linux,darwin64]`: write
 //! `modelDescription/<id>.xml` from the variable tables (with `--check-stale`: fail if a committed
-//! file differs instead), build every FMU's binaries for the platforms (default: all three, see
-//! [`platforms`]) and write `target/fmu/<id>.fmu`. Every binary is built before any FMU is
+//! file differs instead), build every FMU's binaries for the platforms (default: all four, see
+//! [`platforms`]; aarch64-linux goes into the FMI 3.0 FMUs only) and write `target/fmu/<id>.fmu`. Every binary is built before any FMU is
 //! written, and each FMU is written to a temporary file and renamed, so a failure leaves no
 //! partial FMU. It also writes the FMI 3.0 FMU `target/fmu/fmi3/<id>.fmu` of every model (the
 //! same binaries, FMI 3.0 platform folders, `modelDescription/fmi3/<id>.xml`). The archives are reproducible: fixed entry order and timestamps, and the
 //! `generationDateAndTime` of the packaged modelDescription is the time of the commit.
+//!
+//! `cargo xtask wheel`: the Python wheel `target/wheels/hill_fmus-<version>-py3-none-any.whl` of
+//! the packaged FMUs (see [`wheel`]).
 //!
 //! `cargo xtask model-descriptions [--check]`: only (re)write or check the XML files.
 //!
@@ -17,6 +20,7 @@ mod archive;
 mod docs;
 mod fat;
 mod platforms;
+mod wheel;
 
 use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
@@ -77,6 +81,9 @@ fn model_descriptions(update: bool) -> Result<()> {
 }
 
 fn package(update: bool, platforms: &[platforms::Platform]) -> Result<()> {
+    if !platforms.iter().any(|p| p.fmi2) {
+        bail!("--platform names no FMI 2.0 platform (aarch64-linux is FMI 3.0 only): add linux64");
+    }
     model_descriptions(update)?;
     let root = root();
     let target = target_dir();
@@ -105,6 +112,7 @@ fn package(update: bool, platforms: &[platforms::Platform]) -> Result<()> {
         let index = docs::index_html(&root, id, xml, &default_run_svg(m)?)?;
         let files: Vec<(String, &[u8])> = binaries
             .iter()
+            .filter(|(p, _)| p.fmi2)
             .map(|(p, bins)| {
                 (
                     format!("binaries/{}/{id}.{}", p.name, p.ext),
@@ -197,14 +205,21 @@ fn main() -> Result<()> {
             package(!flag("--check-stale"), &platforms)
         }
         Some("model-descriptions") => model_descriptions(!flag("--check")),
+        Some("wheel") => {
+            let ids: Vec<&str> = hill_fmus::MODELS.iter().map(|m| m.id).collect();
+            let whl = wheel::build(&root(), &target_dir(), &ids)?;
+            println!("{}", whl.display());
+            Ok(())
+        }
         Some("default-run") => {
             let id = args.get(1).context("usage: cargo xtask default-run <id>")?;
             print!("{}", default_run_csv(id)?);
             Ok(())
         }
         _ => bail!(
-            "usage: cargo xtask package [--check-stale] [--platform linux64,win64,darwin64] | \
-             cargo xtask model-descriptions [--check] | cargo xtask default-run <id>"
+            "usage: cargo xtask package [--check-stale] [--platform linux64,win64,aarch64-linux,darwin64] | \
+             cargo xtask wheel | cargo xtask model-descriptions [--check] | \
+             cargo xtask default-run <id>"
         ),
     }
 }

@@ -5,6 +5,8 @@
 //! - `win64`: `cargo build --target x86_64-pc-windows-gnu`, linked by Debian's mingw-w64
 //!   (`.cargo/config.toml`); Rust's own self-contained mingw start files and libgcc are linked
 //!   statically, so the DLL imports only Windows system DLLs.
+//! - `aarch64-linux` (FMI 3.0 only: FMI 2.0 defines no aarch64 Linux platform): `cargo zigbuild`
+//!   for `aarch64-unknown-linux-gnu.2.17`, the same glibc 2.17 floor as linux64.
 //! - `darwin64`: `cargo zigbuild` for `x86_64-apple-darwin` and `aarch64-apple-darwin`, merged per
 //!   FMU into one universal2 dylib by [`crate::fat`] (not zigbuild's own `universal2-apple-darwin`
 //!   target: cargo-zigbuild 0.25 pairs the two architectures' artifacts in the order cargo
@@ -18,11 +20,14 @@ use anyhow::{bail, Context, Result};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// One FMI 2.0 platform of the FMUs.
+/// One platform of the FMUs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Platform {
-    /// The folder under `binaries/` (FMI 2.0, section 2.1.1 names).
+    /// The name given to `--platform`: for the FMI 2.0 platforms the folder under `binaries/`
+    /// (FMI 2.0, section 2.1.1 names), for the FMI 3.0-only one its FMI 3.0 tuple.
     pub name: &'static str,
+    /// Whether the FMI 2.0 FMU carries it (in `binaries/<name>/`).
+    pub fmi2: bool,
     /// The targets given to cargo (with zigbuild's glibc suffix for Linux); two for darwin64,
     /// whose binaries are merged into one universal file.
     cargo_targets: &'static [&'static str],
@@ -41,9 +46,10 @@ pub struct Platform {
     pub fmi3: &'static [&'static str],
 }
 
-pub const ALL: [Platform; 3] = [
+pub const ALL: [Platform; 4] = [
     Platform {
         name: "linux64",
+        fmi2: true,
         cargo_targets: &["x86_64-unknown-linux-gnu.2.17"],
         target_dirs: &["x86_64-unknown-linux-gnu"],
         zig: true,
@@ -54,6 +60,7 @@ pub const ALL: [Platform; 3] = [
     },
     Platform {
         name: "win64",
+        fmi2: true,
         cargo_targets: &["x86_64-pc-windows-gnu"],
         target_dirs: &["x86_64-pc-windows-gnu"],
         zig: false,
@@ -63,7 +70,19 @@ pub const ALL: [Platform; 3] = [
         fmi3: &["x86_64-windows"],
     },
     Platform {
+        name: "aarch64-linux",
+        fmi2: false,
+        cargo_targets: &["aarch64-unknown-linux-gnu.2.17"],
+        target_dirs: &["aarch64-unknown-linux-gnu"],
+        zig: true,
+        rust_targets: &["aarch64-unknown-linux-gnu"],
+        prefix: "lib",
+        ext: "so",
+        fmi3: &["aarch64-linux"],
+    },
+    Platform {
         name: "darwin64",
+        fmi2: true,
         cargo_targets: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
         target_dirs: &["x86_64-apple-darwin", "aarch64-apple-darwin"],
         zig: true,
