@@ -70,7 +70,11 @@ const FMI2_CS: [&str; 34] = [
 
 /// The FMU `id` as (path in the archive, bytes) for every entry, and the size of the .fmu.
 fn entries(id: &str) -> (Vec<(String, Vec<u8>)>, u64) {
-    let path = capi::root().join("target/fmu").join(format!("{id}.fmu"));
+    entries_of(&capi::root().join("target/fmu").join(format!("{id}.fmu")))
+}
+
+/// The entries and size of the .fmu at `path`.
+fn entries_of(path: &std::path::Path) -> (Vec<(String, Vec<u8>)>, u64) {
     let file = std::fs::File::open(&path)
         .unwrap_or_else(|e| panic!("{}: {e}: run `cargo xtask package` first", path.display()));
     let size = file.metadata().unwrap().len();
@@ -92,6 +96,21 @@ fn binary(id: &str, platform: &str, ext: &str) -> Vec<u8> {
         .into_iter()
         .find(|(n, _)| *n == name)
         .unwrap_or_else(|| panic!("{id}.fmu has no {name}"))
+        .1
+}
+
+/// The aarch64 Linux binary of `id`: only the FMI 3.0 FMU carries it (FMI 2.0 defines no aarch64
+/// Linux platform), in `binaries/aarch64-linux/<id>.so`.
+fn aarch64_linux(id: &str) -> Vec<u8> {
+    let path = capi::root()
+        .join("target/fmu/fmi3")
+        .join(format!("{id}.fmu"));
+    let name = format!("binaries/aarch64-linux/{id}.so");
+    entries_of(&path)
+        .0
+        .into_iter()
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("{}: no {name}", path.display()))
         .1
 }
 
@@ -263,6 +282,68 @@ fn linux64_needs_at_most_glibc_2_17_and_exports_the_fmi2_functions() {
             assert!(GLIBC.contains(&lib.as_str()), "{id}.so needs {lib}");
         }
         assert_eq!(exports(&elf), fmi2(), "{id}.so: exports");
+    }
+}
+
+/// aarch64-linux (cargo-zigbuild against glibc 2.17, the first glibc of the aarch64 port; FMI 3.0
+/// FMUs only): an AArch64 ELF file, no symbol version newer than GLIBC_2.17, only glibc's own
+/// libraries needed, the FMI 2.0 and 3.0 functions exported and nothing else, no C math function
+/// imported, under 1 MB, no path of the build machine inside, its own FMU's code.
+#[test]
+fn aarch64_linux_needs_at_most_glibc_2_17_and_exports_the_fmi_functions() {
+    const GLIBC: [&str; 5] = [
+        "libc.so.6",
+        "libm.so.6",
+        "libdl.so.2",
+        "libpthread.so.0",
+        "ld-linux-aarch64.so.1",
+    ];
+    let markers: Vec<(&str, String)> = fmus().map(|id| (id, marker(id))).collect();
+    let paths = machine_paths();
+    for id in fmus() {
+        let so = aarch64_linux(id);
+        assert!(
+            so.len() < 1_000_000,
+            "{id}.so (aarch64) has {} bytes",
+            so.len()
+        );
+        let versions = needed_versions(&so);
+        assert!(!versions.is_empty(), "{id}: no symbol versions at all");
+        for (lib, v) in &versions {
+            let ok = glibc_version(v).is_some_and(|n| n <= vec![2, 17]);
+            assert!(ok, "{id}.so (aarch64) needs {v} (from {lib})");
+        }
+        let elf = ElfFile64::<Endianness>::parse(so.as_slice()).unwrap();
+        assert_eq!(elf.architecture(), object::Architecture::Aarch64, "{id}.so");
+        for lib in import_libraries(&elf) {
+            assert!(
+                GLIBC.contains(&lib.as_str()),
+                "{id}.so (aarch64) needs {lib}"
+            );
+        }
+        assert_eq!(exports(&elf), fmi2(), "{id}.so (aarch64): exports");
+        let math: Vec<_> = imported_names(&elf)
+            .into_iter()
+            .filter(|n| {
+                let base = n.split('@').next().unwrap_or(n);
+                C_MATH.contains(&base) || C_MATH.iter().any(|f| base == format!("{f}f"))
+            })
+            .collect();
+        assert!(math.is_empty(), "{id}.so (aarch64) imports {math:?}");
+        for p in &paths {
+            assert!(
+                !contains(&so, p.as_bytes()),
+                "{id}.so (aarch64) contains {p}"
+            );
+        }
+        for (other, g) in &markers {
+            let has = contains(&so, g.as_bytes());
+            assert_eq!(
+                has,
+                *other == id,
+                "{id}.so (aarch64): description of {other}"
+            );
+        }
     }
 }
 

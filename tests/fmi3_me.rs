@@ -37,8 +37,10 @@ type Logger3 = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_ch
 
 #[cfg(windows)]
 const BINARY: (&str, &str) = ("x86_64-windows", "dll");
-#[cfg(not(windows))]
+#[cfg(all(not(windows), not(target_arch = "aarch64")))]
 const BINARY: (&str, &str) = ("x86_64-linux", "so");
+#[cfg(all(not(windows), target_arch = "aarch64"))]
+const BINARY: (&str, &str) = ("aarch64-linux", "so");
 
 unsafe extern "C" fn logger(env: *mut c_void, status: i32, _c: *const c_char, msg: *const c_char) {
     let sink = unsafe { &*(env as *const Sink) };

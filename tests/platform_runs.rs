@@ -2,7 +2,9 @@
 //! for Linux this test runs the linux64 binaries and writes every Real output and local of every
 //! step, as bit patterns, to `target/platform-runs/linux64/<run>.tsv`; built for Windows
 //! (the `capi_tests` crate, run under Wine by scripts/test-win64.sh) it runs the win64 binaries,
-//! writes `target/platform-runs/win64/` and compares each column with the linux64 file.
+//! writes `target/platform-runs/win64/` and compares each column with the linux64 file; built for
+//! aarch64 Linux (the same crate under qemu-user, scripts/test-aarch64.sh) it does the same with
+//! the aarch64-linux binaries of the FMI 3.0 FMUs (`target/platform-runs/aarch64-linux/`).
 //!
 //! The runs are three experiment files of `experiments/`, driven by the small fixed-step
 //! Gauss-Seidel loop below (not the `hill` master): `e5_muscles.json` case "PID | ramp" (the
@@ -229,7 +231,7 @@ fn write(trace: &Trace, platform: &str, run: &str) {
     std::fs::write(dir.join(format!("{run}.tsv")), s).unwrap();
 }
 
-#[cfg_attr(not(windows), allow(dead_code))]
+#[cfg_attr(not(any(windows, target_arch = "aarch64")), allow(dead_code))]
 fn read(platform: &str, run: &str) -> Option<Trace> {
     let text = std::fs::read_to_string(runs_dir(platform).join(format!("{run}.tsv"))).ok()?;
     let mut lines = text.lines();
@@ -244,7 +246,7 @@ fn read(platform: &str, run: &str) -> Option<Trace> {
     Some(Trace { names, rows })
 }
 
-#[cfg_attr(not(windows), allow(dead_code))]
+#[cfg_attr(not(any(windows, target_arch = "aarch64")), allow(dead_code))]
 /// How far apart two bit patterns are as f64 (ULPs on the ordered line; NaN vs not-NaN: max).
 fn ulps(a: u64, b: u64) -> u64 {
     let key = |x: u64| -> i128 {
@@ -260,7 +262,7 @@ fn ulps(a: u64, b: u64) -> u64 {
     u64::try_from((key(a) - key(b)).unsigned_abs()).unwrap_or(u64::MAX)
 }
 
-#[cfg_attr(not(windows), allow(dead_code))]
+#[cfg_attr(not(any(windows, target_arch = "aarch64")), allow(dead_code))]
 /// Per column that differs: first differing row, rows that differ, largest ULP distance, largest
 /// absolute difference and that relative to the column's largest magnitude. Returns the report
 /// and the largest relative difference.
@@ -316,7 +318,7 @@ fn compare(run: &str, linux: &Trace, win: &Trace) -> (String, f64) {
 
 /// Built for Linux: write the linux64 traces (the reference of the win64 run) and check that a
 /// run is deterministic within the platform (the same inputs give the same bits twice).
-#[cfg(not(windows))]
+#[cfg(all(not(windows), not(target_arch = "aarch64")))]
 #[test]
 fn linux64_runs_are_written_and_repeat_bit_for_bit() {
     for (name, file, case) in RUNS {
@@ -327,14 +329,16 @@ fn linux64_runs_are_written_and_repeat_bit_for_bit() {
     }
 }
 
-/// Built for Windows (under Wine): the win64 traces against the linux64 ones, bit for bit.
-#[cfg(windows)]
+/// Built for Windows (under Wine) or for aarch64 Linux (under qemu-user, scripts/test-aarch64.sh):
+/// this platform's traces (`PLATFORM`: win64, aarch64-linux) against the linux64 ones, bit for bit.
+#[cfg(any(windows, target_arch = "aarch64"))]
 #[test]
-fn win64_runs_match_linux64() {
+fn runs_match_linux64() {
+    let platform = PLATFORM.0;
     let mut failures = Vec::new();
     for (name, file, case) in RUNS {
         let trace = run(file, case);
-        write(&trace, "win64", name);
+        write(&trace, platform, name);
         let linux = read("linux64", name).unwrap_or_else(|| {
             panic!(
                 "{}: no linux64 trace: run `cargo test --release --test platform_runs` on Linux \
@@ -348,7 +352,7 @@ fn win64_runs_match_linux64() {
             failures.push(format!("{name}: {worst:.3e} relative"));
         }
     }
-    assert!(failures.is_empty(), "win64 differs: {failures:?}");
+    assert!(failures.is_empty(), "{platform} differs: {failures:?}");
 }
 
 #[test]

@@ -208,10 +208,15 @@ impl Fmu {
 }
 
 /// The folder under `binaries/` and the file extension of the binary this process can load.
+/// aarch64 Linux is an FMI 3.0 platform only: its binary (which exports the FMI 2.0 functions
+/// too) is read from the FMI 3.0 FMU `target/fmu/fmi3/<id>.fmu` (the `capi_tests` crate built
+/// for aarch64-unknown-linux-gnu, run under qemu-user by scripts/test-aarch64.sh).
 #[cfg(windows)]
 pub const PLATFORM: (&str, &str) = ("win64", "dll");
-#[cfg(not(windows))]
+#[cfg(all(not(windows), not(target_arch = "aarch64")))]
 pub const PLATFORM: (&str, &str) = ("linux64", "so");
+#[cfg(all(not(windows), target_arch = "aarch64"))]
+pub const PLATFORM: (&str, &str) = ("aarch64-linux", "so");
 
 /// The workspace root: the root crate's folder, or two folders up for `capi_tests`.
 pub fn root() -> PathBuf {
@@ -255,6 +260,10 @@ fn open(id: &str) -> Fmu {
         .unwrap();
     let (platform, ext) = PLATFORM;
     let mut so = Vec::new();
+    if platform == "aarch64-linux" {
+        let fmi3 = root().join("target/fmu/fmi3").join(format!("{id}.fmu"));
+        zip = zip::ZipArchive::new(std::fs::File::open(fmi3).unwrap()).unwrap();
+    }
     zip.by_name(&format!("binaries/{platform}/{id}.{ext}"))
         .unwrap()
         .read_to_end(&mut so)
