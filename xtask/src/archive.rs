@@ -10,6 +10,12 @@ use std::process::Command;
 /// reproducible-builds convention) if set, else the committer time of `HEAD` in UTC; `None`
 /// outside a git checkout (the attribute is then left out).
 pub fn generation_time(root: &Path) -> Option<String> {
+    commit_time(root).map(utc)
+}
+
+/// The time stamp of the build in seconds since 1970: `SOURCE_DATE_EPOCH`, else the time of the
+/// commit (also the wheel's, xtask/src/wheel.rs).
+pub fn commit_time(root: &Path) -> Option<i64> {
     let secs: i64 = match std::env::var("SOURCE_DATE_EPOCH") {
         Ok(s) => s.trim().parse().ok()?,
         Err(_) => {
@@ -21,7 +27,7 @@ pub fn generation_time(root: &Path) -> Option<String> {
             String::from_utf8_lossy(&out.stdout).trim().parse().ok()?
         }
     };
-    Some(utc(secs))
+    Some(secs)
 }
 
 /// Seconds since 1970 as an xs:dateTime in UTC (civil-from-days, proleptic Gregorian).
