@@ -3,7 +3,9 @@
 //! no input set; what `fmpy.simulate_fmu(path)` with no other argument shows. Its trace is the
 //! figure of the FMU's documentation.
 
-use crate::{FmuModel, Kind, NullLog, StepOutcome, Values};
+use crate::core::log::NullLog;
+use crate::core::model::{FmuModel, ModelError, StepOutcome};
+use crate::core::vars::{Causality, Kind, Values};
 
 /// The traces of a default experiment.
 #[derive(Debug, Clone, PartialEq)]
@@ -26,7 +28,7 @@ fn traced<M: FmuModel>() -> Result<Vec<(&'static str, usize)>, String> {
         .enumerate();
     if M::DOC_OUTPUTS.is_empty() {
         return Ok(reals
-            .filter(|(_, d)| d.causality == crate::Causality::Output)
+            .filter(|(_, d)| d.causality == Causality::Output)
             .take(4)
             .map(|(k, d)| (d.name, k))
             .collect());
@@ -43,9 +45,9 @@ fn traced<M: FmuModel>() -> Result<Vec<(&'static str, usize)>, String> {
         .collect()
 }
 
-fn message(e: crate::ModelError) -> String {
+fn message(e: ModelError) -> String {
     match e {
-        crate::ModelError::Error(s) | crate::ModelError::Discard(s) => s,
+        ModelError::Error(s) | ModelError::Discard(s) => s,
     }
 }
 

@@ -1,0 +1,61 @@
+//! FMI 3.0: co-simulation and Model Exchange, generic over the model, on the same instance,
+//! state, checks, logging and status escalation as FMI 2.0: each function is the core's body
+//! ([`crate::core`]) with FMI 3.0's names, masks ([`machine`]) and C types ([`ffi`]), or, where
+//! FMI 3.0 has something of its own (the instantiate functions, fmi3DoStep, the variable
+//! dependencies, the types this FMU has no variables of), its own body here.
+//! [`crate::export_fmu3!`] ([`export`]) wraps each in a `#[no_mangle] extern "C"` function.
+//! Every function catches unwinding and checks its pointers and the call-order state before it
+//! touches anything.
+//!
+//! Each `unsafe fn` here has the contract of the FMI 3.0 function of the same name: every
+//! pointer argument is null or valid as FMI 3.0 describes it (arrays of the given length, the
+//! instance from an fmi3Instantiate function of this FMU or another of this layer, not freed,
+//! and not used by two calls at the same time).
+//!
+//! - [`ffi`]: the C types; [`machine`]: the states' names, the masks, [`machine::V3`];
+//! - [`lifecycle`], [`values`], [`step`], [`fmu_state`]: co-simulation (and what Model Exchange
+//!   shares with it); [`me`]: Model Exchange;
+//! - [`xml`]: the modelDescription.xml and the instantiationToken; [`export`]:
+//!   [`crate::export_fmu3!`].
+#![allow(
+    clippy::missing_safety_doc,
+    clippy::too_many_arguments,
+    non_upper_case_globals
+)]
+
+pub mod export;
+pub mod ffi;
+pub mod fmu_state;
+pub mod lifecycle;
+pub mod machine;
+pub mod me;
+pub mod step;
+pub mod values;
+pub mod xml;
+
+pub use fmu_state::*;
+pub use lifecycle::*;
+pub use me::*;
+pub use step::*;
+pub use values::*;
+
+use crate::core::model::FmuModel;
+use ffi::{fmi3Instance, fmi3Status};
+use std::os::raw::c_char;
+
+/// fmi3GetVersion: "3.0".
+pub fn version() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+/// A function this FMU does not provide (its capability flag is false, or it needs variables the
+/// FMU does not have): fmi3Error with a message, in the states of `mask`.
+pub unsafe fn unsupported<M: FmuModel>(
+    c: fmi3Instance,
+    func: &str,
+    why: &str,
+    mask: u32,
+) -> fmi3Status {
+    // SAFETY: `c` is passed on under this function's contract (the module's).
+    unsafe { crate::core::guard::unsupported::<M>(&machine::V3, c, func, why, mask) }
+}
