@@ -98,7 +98,9 @@ pub enum SeMode {
 /// All parameters of the contractile element.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CeParams {
+    /// The AE and PDE force laws and their parameters.
     pub law: AePdeLaw,
+    /// How the serial element is represented.
     pub mode: SeMode,
     /// kappa_v (A.3), used in [`SeMode::Gearing`] (1).
     pub kappa_v: f64,
@@ -156,18 +158,26 @@ pub struct CeState {
 /// Everything the CE puts out at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct CeOutputs {
+    /// F_CE: the force of the CE (N).
     pub f_ce: f64,
+    /// F_AE: the force of the active element (N).
     pub f_ae: f64,
+    /// F_PDE: the force of the parallel damper (N).
     pub f_pde: f64,
+    /// v_AE: the velocity of the active element (m/s, negative = shortening).
     pub v_ae: f64,
+    /// v_CE: the velocity of the CE (m/s, negative = shortening).
     pub v_ce: f64,
+    /// d_PDE: the damping coefficient of the PDE (N s/m).
     pub d_pde: f64,
 }
 
 /// The contractile element with its state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ce {
+    /// The parameters.
     pub p: CeParams,
+    /// The state.
     pub s: CeState,
     /// Last accepted substep of the error-controlled integrator.
     h_last: f64,

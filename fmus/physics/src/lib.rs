@@ -2,6 +2,7 @@
 //! numerical model and application", as plain Rust: no FFI, no `unsafe`. The FMUs, the
 //! co-simulation master, the tests and the benchmarks all call these functions directly.
 #![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 pub mod ce;
 pub mod delay_pid;

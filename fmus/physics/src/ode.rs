@@ -7,6 +7,7 @@
 
 /// Right-hand side `f(t, y, dydt)`.
 pub trait Rhs<const N: usize> {
+    /// Write dy/dt at (t, y) into `dydt`.
     fn eval(&mut self, t: f64, y: &[f64; N], dydt: &mut [f64; N]);
 }
 
@@ -126,7 +127,9 @@ fn dopri5_from_k0<const N: usize>(
 /// Settings of the error-controlled integration.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Tolerance {
+    /// Relative tolerance.
     pub rtol: f64,
+    /// Absolute tolerance.
     pub atol: f64,
     /// Upper bound on substeps per call; exceeding it is reported as an error.
     pub max_steps: usize,
@@ -146,9 +149,15 @@ impl Default for Tolerance {
 #[derive(Debug, Clone, PartialEq)]
 pub enum OdeError {
     /// The right-hand side returned a non-finite value at this time.
-    NonFinite { t: f64 },
+    NonFinite {
+        /// The time.
+        t: f64,
+    },
     /// More than `max_steps` substeps were needed.
-    TooManySteps { t: f64 },
+    TooManySteps {
+        /// The time reached.
+        t: f64,
+    },
 }
 
 impl std::fmt::Display for OdeError {

@@ -276,8 +276,11 @@ pub struct PendulumState {
 /// Everything the pendulum puts out at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct PendulumOutputs {
+    /// theta: the angle of S1 (rad, forward positive).
     pub theta: f64,
+    /// omega: its angular velocity (rad/s).
     pub omega: f64,
+    /// alpha: its angular acceleration (rad/s^2).
     pub alpha: f64,
     /// beta = theta - alpha.
     pub beta: f64,
@@ -298,7 +301,9 @@ pub struct PendulumOutputs {
 /// The pendulum with its state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Pendulum {
+    /// The parameters.
     pub p: PendulumParams,
+    /// The state.
     pub s: PendulumState,
     /// Last accepted substep of the error-controlled integrator (part of the state so that a
     /// restored state continues bit-identically).

@@ -27,7 +27,9 @@ pub struct Sample {
 /// Serialized form of a [`History`]: the capacity and the live samples, oldest first.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct HistoryRepr {
+    /// The number of samples the history holds.
     pub capacity: usize,
+    /// The live samples, oldest first.
     pub samples: Vec<Sample>,
 }
 
@@ -133,6 +135,7 @@ impl History {
         }
     }
 
+    /// The number of samples the history holds.
     pub fn capacity(&self) -> usize {
         self.buf.len()
     }

@@ -180,7 +180,9 @@ pub struct DelayPidOutputs {
 /// Delay line and controller.
 #[derive(Debug, PartialEq, Serialize, Deserialize)]
 pub struct DelayPid {
+    /// The parameters.
     pub p: DelayPidParams,
+    /// The state (delay line, integrator, previous error).
     pub s: DelayPidState,
 }
 

@@ -7,25 +7,42 @@ use crate::ode::OdeError;
 pub enum MuscleError {
     /// An input (u, l_MTC, v_MTC) or the step size is non-finite or out of range.
     InvalidInput {
+        /// The input.
         name: &'static str,
+        /// Its value.
         value: f64,
+        /// The range it must lie in.
         expected: &'static str,
     },
     /// A parameter is non-finite or out of range.
     InvalidParameter {
+        /// The parameter.
         name: &'static str,
+        /// Its value.
         value: f64,
+        /// The range it must lie in.
         expected: &'static str,
     },
     /// A state left the range in which the model is defined.
     NonPhysicalState {
+        /// The state.
         name: &'static str,
+        /// Its value.
         value: f64,
+        /// The lower end of the range.
         min: f64,
+        /// The upper end of the range.
         max: f64,
     },
     /// No static equilibrium for the given l_MTC and u; the message carries the numbers.
-    NoEquilibrium { l_mtc: f64, u: f64, reason: String },
+    NoEquilibrium {
+        /// The l_MTC (m).
+        l_mtc: f64,
+        /// The stimulation u.
+        u: f64,
+        /// Why not, with the numbers.
+        reason: String,
+    },
     /// The error-controlled integration failed.
     Integration(OdeError),
 }

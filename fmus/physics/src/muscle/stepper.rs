@@ -87,8 +87,11 @@ pub struct MuscleState {
 /// step to log them.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct MuscleEvents {
+    /// Solutions with a negative discriminant ([`VceFlag::NegativeDiscriminant`]).
     pub negative_discriminant: u64,
+    /// Degenerate quadratics ([`VceFlag::Degenerate`]).
     pub degenerate: u64,
+    /// Branch mismatches ([`VceFlag::BranchMismatch`]).
     pub branch_mismatch: u64,
     /// The most recent negative discriminant (0 if none yet).
     pub last_discriminant: f64,
@@ -206,6 +209,7 @@ impl PartialEq for Memo {
 pub struct Muscle {
     /// The parameters, validated (serialized as [`MuscleParams`]; deserializing validates).
     pub p: ValidParams,
+    /// The state.
     pub s: MuscleState,
     /// Tolerance of the error-controlled substeps of [`Muscle::step`].
     pub tol: Tolerance,

@@ -10,9 +10,13 @@ use serde::{Deserialize, Serialize};
 /// C2 v_CE^2 + C1 v_CE + C0 = 0 (Haeufle 2014), and D0 (see [`quadratic`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Quadratic {
+    /// C2, the coefficient of v_CE^2.
     pub c2: f64,
+    /// C1, the coefficient of v_CE.
     pub c1: f64,
+    /// C0, the constant term.
     pub c0: f64,
+    /// D0 (see [`quadratic`]).
     pub d0: f64,
 }
 
@@ -61,7 +65,10 @@ pub enum VceFlag {
     Linear,
     /// C1^2 - 4 C2 C0 < 0: no real root; the vertex v = -C1/(2 C2) (the real part of both roots,
     /// where the residual of the quadratic is smallest) was taken. Carries the discriminant.
-    NegativeDiscriminant { discriminant: f64 },
+    NegativeDiscriminant {
+        /// C1^2 - 4 C2 C0.
+        discriminant: f64,
+    },
     /// C2 == 0 and C1 == 0: no solution for v; v_CE = 0 was taken.
     Degenerate,
     /// The concentric root was > 0 but the eccentric root was <= 0 (a non-monotone force
@@ -109,8 +116,10 @@ pub fn quadratic_root(c: &Quadratic, sign: RootSign) -> (f64, VceFlag) {
 /// Which branch of the force-velocity relation a v_CE lies on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 pub enum Branch {
+    /// v_CE <= 0: the concentric (shortening) branch.
     #[default]
     Concentric,
+    /// v_CE > 0: the eccentric (lengthening) branch.
     Eccentric,
 }
 
@@ -119,7 +128,9 @@ pub enum Branch {
 pub struct VceSolution {
     /// v_CE (m/s, negative = shortening).
     pub v_ce: f64,
+    /// The branch of the force-velocity relation it lies on.
     pub branch: Branch,
+    /// How it was found.
     pub flag: VceFlag,
 }
 

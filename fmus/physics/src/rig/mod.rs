@@ -66,6 +66,7 @@ pub struct Sample {
     pub t: f64,
     /// Encoder readings (m): y1 = l_AE, y2 = l_CE.
     pub y1: f64,
+    /// Encoder reading y2 = l_CE (m).
     pub y2: f64,
     /// Load cell (N).
     pub f_ce: f64,
@@ -73,13 +74,17 @@ pub struct Sample {
     pub v_ae_ctrl: f64,
     /// Least-squares slopes over n_slope samples of y1 and y2 (m/s): the reported v_AE, v_CE.
     pub v_ae: f64,
+    /// The reported v_CE (m/s), the slope of y2.
     pub v_ce: f64,
     /// Commanded forces after the torque limit (N): F_AE, F_PDE and their sum F_cmd.
     pub f_ae_cmd: f64,
+    /// Commanded F_PDE (N).
     pub f_pde_cmd: f64,
+    /// Commanded F_cmd = F_AE + F_PDE (N).
     pub f_cmd: f64,
     /// Commanded motor torques after the torque limit (N m).
     pub t_ae: f64,
+    /// Commanded PDE motor torque (N m).
     pub t_pde: f64,
     /// Whether a torque hit the limit at this sample.
     pub saturated: bool,
@@ -88,7 +93,9 @@ pub struct Sample {
 /// The rig with its plant and controller state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Rig {
+    /// The parameters.
     pub p: RigParams,
+    /// The values of this trial's variation.
     pub draw: TrialDraw,
     rng: SplitMix64,
     /// Time (s).
@@ -98,6 +105,7 @@ pub struct Rig {
     k_next: u64,
     /// Plant state: y1, y1', y2, y2' (m, m/s).
     pub y: [f64; 4],
+    /// The quick release has happened.
     pub released: bool,
     /// Last sample and the sampled histories (newest last) of y1 and y2.
     pub s: Sample,

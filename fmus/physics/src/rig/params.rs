@@ -13,10 +13,12 @@ pub struct SplitMix64 {
 }
 
 impl SplitMix64 {
+    /// A generator seeded with `seed`.
     pub fn new(seed: u64) -> Self {
         Self { state: seed }
     }
 
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.state;
@@ -54,6 +56,7 @@ pub struct Variation {
 }
 
 impl Variation {
+    /// No variation: the ideal trial.
     pub const NONE: Variation = Variation {
         torque_gain: 0.0,
         friction: 0.0,
@@ -267,6 +270,7 @@ pub struct TrialDraw {
     pub cell_offset: f64,
     /// Encoder phases (fraction of a count) at the start, y1 and y2.
     pub phase1: f64,
+    /// Encoder phase of y2 at the start (fraction of a count).
     pub phase2: f64,
 }
 
