@@ -31,7 +31,10 @@ use hill_physics::muscle::{
     self as phys, MuscleError, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleParams,
 };
 use hill_physics::ode::Tolerance;
+use hold::Hold;
 use serde::{Deserialize, Serialize};
+
+mod hold;
 
 const INF: f64 = f64::INFINITY;
 
@@ -96,75 +99,6 @@ fmi_export::variables! {
     DER_GAMMA = real("der(gamma)", Local, "1/s", 0.0, "Hatze dgamma/dt = m (u - gamma) for the stimulation as set (the derivative of the Model Exchange state gamma)");
 }
 
-/// The hold of the MTC kinematics from the last communication point `t_ref` at which an input
-/// changed: l_MTC(t) = `l_ref` + `v_ref` (t - t_ref) + `a` (t - t_ref)^2 / 2 and
-/// v_MTC(t) = `v_ref` + `a` (t - t_ref). With a = 0 (the default of `a_MTC`) v_MTC is held and
-/// l_MTC moves linearly.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-struct Hold {
-    /// The l_MTC, v_MTC and a_MTC values last seen in the input variables.
-    seen_l: f64,
-    seen_v: f64,
-    seen_a: f64,
-    /// l_MTC and v_MTC at `t_ref` (s).
-    l_ref: f64,
-    v_ref: f64,
-    t_ref: f64,
-}
-
-impl Hold {
-    fn new(l: f64, v: f64, a: f64, t: f64) -> Self {
-        Self {
-            seen_l: l,
-            seen_v: v,
-            seen_a: a,
-            l_ref: l,
-            v_ref: v,
-            t_ref: t,
-        }
-    }
-
-    /// The kinematics at `t` with stimulation `u`: [`MuscleInputs::advanced_accel`] from `t_ref`.
-    fn at(&self, u: f64, t: f64) -> MuscleInputs {
-        MuscleInputs {
-            u,
-            l_mtc: self.l_ref,
-            v_mtc: self.v_ref,
-        }
-        .advanced_accel(t - self.t_ref, self.seen_a)
-    }
-
-    fn l_at(&self, t: f64) -> f64 {
-        self.at(0.0, t).l_mtc
-    }
-
-    fn v_at(&self, t: f64) -> f64 {
-        self.at(0.0, t).v_mtc
-    }
-
-    /// Take the input variables at communication point `t`: a new l_MTC restarts the hold from
-    /// it (with v_MTC as set); a new v_MTC alone restarts it from the current extrapolated l_MTC;
-    /// a new a_MTC alone restarts it from the current extrapolated l_MTC and v_MTC.
-    fn update(&mut self, l: f64, v: f64, a: f64, t: f64) {
-        if l.to_bits() != self.seen_l.to_bits() {
-            self.l_ref = l;
-            self.v_ref = v;
-            self.t_ref = t;
-        } else if v.to_bits() != self.seen_v.to_bits() {
-            self.l_ref = self.l_at(t);
-            self.v_ref = v;
-            self.t_ref = t;
-        } else if a.to_bits() != self.seen_a.to_bits() {
-            self.l_ref = self.l_at(t);
-            self.v_ref = self.v_at(t);
-            self.t_ref = t;
-        }
-        self.seen_l = l;
-        self.seen_v = v;
-        self.seen_a = a;
-    }
-}
-
 /// The FMU's internal state: the physics (parameters, l_CE, gamma, integrator state, event
 /// counts), the input hold and whether the tendon was slack at the last output.
 #[derive(Debug, Clone, Serialize, Deserialize)]
@@ -220,7 +154,9 @@ fn params(v: &Values) -> Result<MuscleParams, ModelError> {
 /// unchanged, the importer may retry with other inputs or a smaller step).
 fn model_error(context: &str, e: MuscleError) -> ModelError {
     match e {
-        MuscleError::NonPhysicalState { .. } | MuscleError::Integration(_) => {
+        MuscleError::NonPhysicalState { .. }
+        | MuscleError::OutsideTrialRange { .. }
+        | MuscleError::Integration(_) => {
             ModelError::Discard(format!("{context}: {e}"))
         }
         _ => ModelError::Error(format!("{context}: {e}")),
@@ -235,7 +171,8 @@ fn report_events(
     t: f64,
     log: &mut dyn Log,
 ) {
-    let n = after.total() - before.total();
+    // The flagged v_CE solutions (trial states are counted and logged by `evaluate_me`).
+    let n = (after.total() - after.trial_states) - (before.total() - before.trial_states);
     if n == 0 && !output_flag.is_event() {
         return;
     }
@@ -320,24 +257,64 @@ impl Muscle {
     }
 
     /// The outputs for `inputs` written to `v`, their numerical events logged (`context` names
-    /// the caller in an error: co-simulation's inputs or the Model Exchange evaluation). With
-    /// `count`, a flagged v_CE solution also counts in `numerical_events`: in Model Exchange each
-    /// evaluation is a right-hand side of the importer's solver, as the substeps' evaluations are
-    /// in a co-simulation step (whose output evaluation does not count).
+    /// the caller in an error). A co-simulation recomputation after a set: its flagged v_CE
+    /// solution is logged but not counted (as a step's output evaluation is not).
     fn evaluate(
         &mut self,
         v: &mut Values,
         inputs: &MuscleInputs,
         context: &str,
-        count: bool,
         t: f64,
         log: &mut dyn Log,
     ) -> Result<(), ModelError> {
         let o = self
             .outputs(inputs)
             .map_err(|e| model_error(context, e))?;
-        if let (true, Some(m)) = (count, self.m.as_mut()) {
+        report_events(
+            &MuscleEvents::default(),
+            &MuscleEvents::default(),
+            o.flag,
+            t,
+            log,
+        );
+        self.write_outputs(v, &o, t, log)
+    }
+
+    /// Model Exchange: the outputs for `inputs` at the state the importer's solver set, which may
+    /// be a trial state ([`phys::trial`]): inside the trial neighbourhood it evaluates and counts
+    /// in `numerical_events` (logged under logEvents), beyond it (or with no room for the SEE,
+    /// l_MTC <= l_CE) the evaluation is discarded with the reason. Each evaluation is a
+    /// right-hand side of the solver, so a flagged v_CE solution counts, as the substeps'
+    /// evaluations of a co-simulation step do.
+    fn evaluate_me(
+        &mut self,
+        v: &mut Values,
+        inputs: &MuscleInputs,
+        t: f64,
+        log: &mut dyn Log,
+    ) -> Result<(), ModelError> {
+        let context = format!("Model Exchange evaluation at t = {t} s");
+        let (o, range) = self
+            .muscle()?
+            .trial_outputs(inputs)
+            .map_err(|e| model_error(&context, e))?;
+        if inputs.l_mtc <= o.l_ce {
+            return Err(ModelError::Discard(format!(
+                "{context}: state l_CE = {} m leaves no room for the SEE at l_MTC = {} m",
+                o.l_ce, inputs.l_mtc
+            )));
+        }
+        if let Some(m) = self.m.as_mut() {
             m.events.record(o.flag);
+            if range == phys::StateRange::Trial {
+                m.events.trial_states += 1;
+                if log.enabled(fmi_export::Category::Events) {
+                    log.event(&format!(
+                        "trial state at t = {t} s outside the physical range, evaluated (numerical_events): l_CE = {} m, gamma = {}",
+                        o.l_ce, o.gamma
+                    ));
+                }
+            }
         }
         report_events(
             &MuscleEvents::default(),
@@ -488,7 +465,7 @@ impl FmuModel for Muscle {
         self.hold
             .update(v.real[L_MTC], v.real[V_MTC], v.real[A_MTC], t);
         let inputs = self.inputs_at(v, t);
-        self.evaluate(v, &inputs, "inputs", false, t, log)
+        self.evaluate(v, &inputs, "inputs", t, log)
     }
 
     /// Model Exchange: the states l_CE and gamma with their derivatives v_CE (the force balance
@@ -556,15 +533,17 @@ impl FmuModel for Muscle {
         Ok(())
     }
 
-    /// A state out of its range (l_CE in (0, k l_CE,opt), gamma in [0, 1]) discards the
-    /// evaluation: the importer's solver may retry with a smaller step.
+    /// A trial state near the range (l_CE in (0, k l_CE,opt), gamma in [0, 1]) evaluates and
+    /// counts; one beyond the trial margins ([`phys::GAMMA_TRIAL_MARGIN`],
+    /// [`phys::L_CE_TRIAL_MARGIN_REL`]) discards the evaluation: the importer's solver may retry
+    /// with a smaller step ([`Muscle::evaluate_me`]).
     fn me_evaluate(&mut self, v: &mut Values, t: f64, log: &mut dyn Log) -> Result<(), ModelError> {
         let inputs = MuscleInputs {
             u: v.real[U],
             l_mtc: v.real[L_MTC],
             v_mtc: v.real[V_MTC],
         };
-        self.evaluate(v, &inputs, "Model Exchange evaluation", true, t, log)
+        self.evaluate_me(v, &inputs, t, log)
     }
 
     fn me_event_indicators(&self, v: &Values, _t: f64, z: &mut [f64]) {
@@ -583,7 +562,7 @@ impl FmuModel for Muscle {
     fn check_restored(&self) -> Result<(), String> {
         if let Some(m) = &self.m {
             m.p.validate().map_err(|e| e.to_string())?;
-            m.check_valid_state().map_err(|e| e.to_string())?;
+            m.check_trial_state().map_err(|e| e.to_string())?;
         }
         let h = &self.hold;
         if ![
@@ -656,131 +635,4 @@ impl FmuModel for Muscle {
 }
 
 #[cfg(test)]
-#[allow(clippy::unwrap_used, clippy::panic)] // a failed unwrap is a failed test
-mod tests {
-    use super::*;
-    use fmi_export::Category;
-
-    #[derive(Default)]
-    struct TestLog(Vec<(Category, String)>);
-
-    impl Log for TestLog {
-        fn log(&mut self, _status: fmi_export::ffi::fmi2Status, category: Category, message: &str) {
-            self.0.push((category, message.to_string()));
-        }
-        fn enabled(&self, _category: Category) -> bool {
-            true
-        }
-    }
-
-    #[test]
-    fn table_is_consistent() {
-        assert_eq!(fmi_export::xml::problems::<Muscle>(), Vec::<String>::new());
-    }
-
-    #[test]
-    fn start_values_are_the_physics_defaults() {
-        let v = Values::start(VARIABLES);
-        assert_eq!(params(&v).unwrap(), MuscleParams::default());
-        assert_eq!(v.real[RTOL], Tolerance::default().rtol);
-        assert_eq!(v.real[ATOL], Tolerance::default().atol);
-    }
-
-    #[test]
-    fn hold_follows_the_last_set_inputs() {
-        let mut h = Hold::new(0.3, 0.1, 0.0, 0.0);
-        assert_eq!(h.l_at(0.5), 0.35);
-        h.update(0.3, 0.1, 0.0, 0.5); // nothing new: keeps extrapolating
-        assert_eq!(h.l_at(1.0), 0.4);
-        assert_eq!(h.v_at(1.0), 0.1);
-        h.update(0.3, -0.2, 0.0, 1.0); // only v_MTC: continues from l(1.0) = 0.4
-        assert!((h.l_at(1.5) - 0.3).abs() < 1e-15);
-        h.update(0.32, -0.2, 0.0, 1.5); // a new l_MTC restarts the hold
-        assert_eq!(h.l_at(1.5), 0.32);
-    }
-
-    /// With a_MTC the hold is the Taylor polynomial l + v dt + a dt^2 / 2, v + a dt; a new a_MTC
-    /// alone continues l and v from their extrapolated values.
-    #[test]
-    fn hold_with_acceleration_is_second_order() {
-        let mut h = Hold::new(0.3, 0.1, 2.0, 0.0);
-        assert!((h.l_at(0.5) - (0.3 + 0.05 + 0.25)).abs() < 1e-15);
-        assert!((h.v_at(0.5) - 1.1).abs() < 1e-15);
-        h.update(0.3, 0.1, -4.0, 0.5); // only a_MTC: from l(0.5) = 0.6, v(0.5) = 1.1
-        assert!((h.l_at(1.0) - (0.6 + 0.55 - 0.5)).abs() < 1e-15);
-        assert!((h.v_at(1.0) - (1.1 - 2.0)).abs() < 1e-15);
-        h.update(0.31, 0.0, -4.0, 1.0); // new l_MTC and v_MTC restart it, a_MTC stays
-        assert_eq!((h.l_at(1.0), h.v_at(1.0)), (0.31, 0.0));
-        assert!((h.v_at(1.25) + 1.0).abs() < 1e-15);
-    }
-
-    #[test]
-    fn numerical_events_give_one_warning() {
-        let mut log = TestLog::default();
-        let before = MuscleEvents::default();
-        report_events(&before, &before, phys::VceFlag::Quadratic, 0.0, &mut log);
-        assert!(log.0.is_empty());
-        let after = MuscleEvents {
-            negative_discriminant: 3,
-            degenerate: 0,
-            branch_mismatch: 1,
-            last_discriminant: -2.5,
-        };
-        report_events(&before, &after, phys::VceFlag::Quadratic, 0.25, &mut log);
-        assert_eq!(log.0.len(), 1);
-        let (cat, msg) = &log.0[0];
-        assert_eq!(*cat, Category::StatusWarning);
-        assert!(
-            msg.contains("t = 0.25")
-                && msg.contains("3 negative discriminant")
-                && msg.contains("-2.5e0")
-                && msg.contains("1 branch"),
-            "{msg}"
-        );
-        let mut log = TestLog::default();
-        report_events(
-            &before,
-            &before,
-            phys::VceFlag::NegativeDiscriminant { discriminant: -1.0 },
-            0.0,
-            &mut log,
-        );
-        assert_eq!(log.0.len(), 1);
-    }
-
-    #[test]
-    fn initialization_and_steps_through_the_trait() {
-        let mut v = Values::start(VARIABLES);
-        let mut log = TestLog::default();
-        let mut m = Muscle::new();
-        m.initialize(&mut v, 0.0, &mut log).unwrap();
-        let residual = phys::equilibrium_residual(
-            &MuscleParams::default().validate().unwrap(),
-            GAMMA_REST,
-            L_MTC_START,
-            v.real[L_CE],
-        );
-        assert!(residual.abs() < 1e-9 * v.real[F_SEE], "{residual}");
-        assert!(
-            v.real[L_CE] > 0.1 && v.real[L_CE] < 0.102,
-            "{}",
-            v.real[L_CE]
-        );
-        // Too short: no equilibrium, fmi2Error naming l_MTC with the numbers.
-        let mut short = Values::start(VARIABLES);
-        short.real[L_MTC] = 0.2;
-        match Muscle::new().initialize(&mut short, 0.0, &mut log) {
-            Err(ModelError::Error(msg)) => assert!(
-                msg.contains("l_MTC = 0.2") && msg.contains("l_SEE0 = 0.23"),
-                "{msg}"
-            ),
-            other => panic!("{other:?}"),
-        }
-        // l_MTC shorter than l_CE after initialization: an input error.
-        v.real[L_MTC] = 0.05;
-        match m.calculate(&mut v, 0.0, &mut log) {
-            Err(ModelError::Error(msg)) => assert!(msg.contains("l_MTC = 0.05"), "{msg}"),
-            other => panic!("{other:?}"),
-        }
-    }
-}
+mod tests;

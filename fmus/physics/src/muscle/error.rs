@@ -24,6 +24,14 @@ pub enum MuscleError {
         min: f64,
         max: f64,
     },
+    /// A state lies outside the trial neighbourhood of its range ([`super::trial`]): too far
+    /// outside for a solver's trial state, or non-finite. `min`, `max` are the trial bounds.
+    OutsideTrialRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     /// No static equilibrium for the given l_MTC and u; the message carries the numbers.
     NoEquilibrium { l_mtc: f64, u: f64, reason: String },
     /// The error-controlled integration failed.
@@ -57,6 +65,17 @@ impl std::fmt::Display for MuscleError {
                 max,
             } => {
                 write!(f, "state {name} = {value} left its range ({min}, {max})")
+            }
+            MuscleError::OutsideTrialRange {
+                name,
+                value,
+                min,
+                max,
+            } => {
+                write!(
+                    f,
+                    "state {name} = {value} is outside the range a solver's trial state may take, ({min}, {max}) (the physical range widened by the trial margin, docs/model-exchange-robustness.md)"
+                )
             }
             MuscleError::NoEquilibrium { l_mtc, u, reason } => {
                 write!(

@@ -18,7 +18,8 @@
 //! - [`activation`]: Hatze's activation dynamics;
 //! - [`equilibrium`]: the static equilibrium that gives the initial l_CE;
 //! - [`statics`]: static force, joint stiffness and torque gain of the antagonistic pair;
-//! - [`stepper`]: the muscle with its state, the ODE step and the outputs.
+//! - [`stepper`]: the muscle with its state, the ODE step and the outputs;
+//! - [`trial`]: the trial-state neighbourhood of the state range (Model Exchange).
 //!
 //! Everything is `f64` on fixed-size arrays; a step does not allocate (only an error message of
 //! [`MuscleError::NoEquilibrium`] owns a `String`).
@@ -30,6 +31,7 @@ pub mod forces;
 pub mod params;
 pub mod statics;
 pub mod stepper;
+pub mod trial;
 pub mod v_ce;
 
 pub use activation::{gamma_dot, q_hatze, rho};
@@ -44,6 +46,7 @@ pub use statics::{joint_stiffness, l_mtc_for, static_force, stimulation_torque_g
 pub use stepper::{
     evaluate, Muscle, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleState, StepMark,
 };
+pub use trial::{StateRange, GAMMA_TRIAL_MARGIN, L_CE_TRIAL_MARGIN_REL};
 pub use v_ce::{
     quadratic, quadratic_root, solve_v_ce, Branch, Quadratic, RootSign, VceFlag, VceSolution,
 };

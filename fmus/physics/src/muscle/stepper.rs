@@ -6,6 +6,7 @@
 use super::activation::{gamma_dot, q_hatze};
 use super::equilibrium::equilibrium_l_ce;
 use super::forces::{f_ce_hill, f_sde, hill_concentric, hill_eccentric, LengthForces};
+use super::trial::{self, StateRange};
 use super::v_ce::{solve_v_ce, Branch, VceFlag};
 use super::{MuscleError, MuscleParams, ValidParams};
 use crate::ode::{self, Tolerance};
@@ -92,6 +93,9 @@ pub struct MuscleEvents {
     pub branch_mismatch: u64,
     /// The most recent negative discriminant (0 if none yet).
     pub last_discriminant: f64,
+    /// Evaluations at a trial state outside the physical range, inside its trial neighbourhood
+    /// ([`super::trial`]; Model Exchange only: the co-simulation step never evaluates one).
+    pub trial_states: u64,
 }
 
 impl MuscleEvents {
@@ -110,7 +114,7 @@ impl MuscleEvents {
 
     /// Total number of events.
     pub fn total(&self) -> u64 {
-        self.negative_discriminant + self.degenerate + self.branch_mismatch
+        self.negative_discriminant + self.degenerate + self.branch_mismatch + self.trial_states
     }
 }
 
@@ -444,59 +448,58 @@ impl Muscle {
     pub fn checked_outputs(&self, inputs: &MuscleInputs) -> Result<MuscleOutputs, MuscleError> {
         inputs.validate()?;
         self.check_state(&self.s)?;
-        let o = self.outputs(inputs);
-        if [
-            o.f_mtc, o.v_ce, o.q, o.f_see, o.f_pee, o.f_ce, o.f_sde, o.f_isom,
-        ]
-        .iter()
-        .all(|v| v.is_finite())
-        {
-            return Ok(o);
-        }
-        let all = [
-            ("F_MTC", o.f_mtc),
-            ("v_CE", o.v_ce),
-            ("q", o.q),
-            ("F_SEE", o.f_see),
-            ("F_PEE", o.f_pee),
-            ("F_CE", o.f_ce),
-            ("F_SDE", o.f_sde),
-            ("F_isom", o.f_isom),
-        ];
-        for (name, value) in all {
-            if !value.is_finite() {
-                return Err(MuscleError::NonPhysicalState {
-                    name,
-                    value,
-                    min: f64::NEG_INFINITY,
-                    max: f64::INFINITY,
-                });
-            }
-        }
-        Ok(o)
+        finite_outputs(self.outputs(inputs))
+    }
+
+    /// [`Muscle::checked_outputs`] for a state that may be a solver's trial state
+    /// ([`trial::classify`]): a state outside the physical range but inside its trial
+    /// neighbourhood evaluates (the laws are continuous there; the state is not altered), and
+    /// the range is returned with the outputs for the caller to count; a state beyond it, or
+    /// non-finite, is [`MuscleError::OutsideTrialRange`].
+    pub fn trial_outputs(
+        &self,
+        inputs: &MuscleInputs,
+    ) -> Result<(MuscleOutputs, StateRange), MuscleError> {
+        inputs.validate()?;
+        let range = trial::classify(&self.p, &self.s)?;
+        Ok((finite_outputs(self.outputs(inputs))?, range))
+    }
+
+    /// The state check of a restored FMU state: within the trial neighbourhood
+    /// ([`trial::classify`]), since a Model Exchange instance may be saved at a trial state.
+    pub fn check_trial_state(&self) -> Result<StateRange, MuscleError> {
+        trial::classify(&self.p, &self.s)
     }
 }
 
-/// l_CE in (0, k l_CE,opt) and gamma finite (gamma is not clamped: the ODE keeps it in [0, 1]).
+/// `o` if its eight computed outputs are finite, else the first non-finite one as an error.
+fn finite_outputs(o: MuscleOutputs) -> Result<MuscleOutputs, MuscleError> {
+    let all = [
+        ("F_MTC", o.f_mtc),
+        ("v_CE", o.v_ce),
+        ("q", o.q),
+        ("F_SEE", o.f_see),
+        ("F_PEE", o.f_pee),
+        ("F_CE", o.f_ce),
+        ("F_SDE", o.f_sde),
+        ("F_isom", o.f_isom),
+    ];
+    for (name, value) in all {
+        if !value.is_finite() {
+            return Err(MuscleError::NonPhysicalState {
+                name,
+                value,
+                min: f64::NEG_INFINITY,
+                max: f64::INFINITY,
+            });
+        }
+    }
+    Ok(o)
+}
+
+/// The physical range of the state ([`trial::check_physical`]).
 fn check_state(p: &ValidParams, s: &MuscleState) -> Result<(), MuscleError> {
-    let max = p.l_ce_max();
-    if !s.l_ce.is_finite() || s.l_ce <= 0.0 || s.l_ce >= max {
-        return Err(MuscleError::NonPhysicalState {
-            name: "l_CE",
-            value: s.l_ce,
-            min: 0.0,
-            max,
-        });
-    }
-    if !s.gamma.is_finite() || s.gamma < -1e-9 || s.gamma > 1.0 + 1e-9 {
-        return Err(MuscleError::NonPhysicalState {
-            name: "gamma",
-            value: s.gamma,
-            min: 0.0,
-            max: 1.0,
-        });
-    }
-    Ok(())
+    trial::check_physical(p, s)
 }
 
 #[cfg(test)]
