@@ -161,10 +161,18 @@ impl FmuModel for ContractileElement {
         let (p, l_ce) = params(v)?;
         self.ce = Ce::new(p, l_ce);
         self.was_clamped = v.boolean[CLAMPED];
+        // The instantaneous constraints of the inputs, as the first step applies them at its
+        // start: a released massless end takes l_CE = l_AE + l_SE0 + F_ext / k_SE at once, so the
+        // outputs at t0 are the limit of the first step (and Model Exchange's at t0).
+        self.ce.apply_constraints(&Self::inputs(v));
         self.write_outputs(v)
     }
 
+    /// After a set of the inputs: their instantaneous constraints ([`Ce::apply_constraints`],
+    /// which the next step applies at its start anyway, so the step is unchanged), then the
+    /// outputs: a new F_ext moves a released massless end at once.
     fn calculate(&mut self, v: &mut Values, _t: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
+        self.ce.apply_constraints(&Self::inputs(v));
         self.write_outputs(v)
     }
 
