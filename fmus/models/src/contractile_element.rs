@@ -6,6 +6,7 @@ use crate::finite;
 use fmi_export::me::{MeEvent, MeIndicator, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
 use hill_physics::ce::{Ce, CeInputs, CeParams, SeMode};
+use hill_physics::jacobian::Jacobian;
 use hill_physics::ode::Tolerance;
 use serde::{Deserialize, Serialize};
 
@@ -134,6 +135,35 @@ fn params(v: &Values) -> Result<(CeParams, f64), ModelError> {
         },
         l_ce,
     ))
+}
+
+/// The knowns of [`ContractileElement::jacobian`]: the continuous states and the Real inputs.
+pub const JACOBIAN_KNOWNS: [&str; 4] = ["l_AE", "l_CE", "activation", "F_ext"];
+/// The unknowns of [`ContractileElement::jacobian`]: the state derivatives (the outputs v_AE,
+/// v_CE) and the other Real outputs.
+pub const JACOBIAN_UNKNOWNS: [&str; 8] =
+    ["v_AE", "v_CE", "F_CE", "l_CE", "l_AE", "F_AE", "F_PDE", "d_PDE"];
+
+impl ContractileElement {
+    /// The Jacobian of the state derivatives and the Real outputs by the states and the Real
+    /// inputs at the current state (issue 26, item 4), from the analytic partials of (2),
+    /// (A.1)-(A.4) ([`Ce::output_partials`]; at the slack point of the clamped spring the branch
+    /// the force took). `None` with a load mass (no Model Exchange form).
+    pub fn jacobian(&self, v: &Values) -> Option<Jacobian<8, 4>> {
+        let d = self.ce.output_partials(&self.ce.s, &Self::inputs(v))?;
+        let mut j = Jacobian::zeros(JACOBIAN_UNKNOWNS, JACOBIAN_KNOWNS);
+        j.d = [
+            d.v_ae,
+            d.v_ce,
+            d.f_ce,
+            [0.0, 1.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+            d.f_ae,
+            d.f_pde,
+            d.d_pde,
+        ];
+        Some(j)
+    }
 }
 
 impl FmuModel for ContractileElement {
@@ -290,6 +320,62 @@ impl FmuModel for ContractileElement {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn real_value(v: &Values, name: &str) -> f64 {
+        VARIABLES
+            .iter()
+            .find(|d| d.name == name && matches!(d.kind, fmi_export::Kind::Real { .. }))
+            .map_or(f64::NAN, |d| v.real[d.index as usize])
+    }
+
+    /// The Jacobian against central finite differences of the Model Exchange evaluation, in both
+    /// SE modes, clamped (taut spring) and released, to 1e-6 relative.
+    #[test]
+    fn jacobian_matches_central_differences() {
+        let mut log = fmi_export::NullLog;
+        for (mode, clamped) in [(1, true), (1, false), (0, true), (0, false)] {
+            let mut v = Values::start(VARIABLES);
+            v.integer[SE_MODE] = mode;
+            v.real[KAPPA_V] = 0.2;
+            v.boolean[CLAMPED] = clamped;
+            v.real[ACTIVATION] = 0.7;
+            v.real[F_EXT] = 6.0;
+            let mut m = ContractileElement::new();
+            m.initialize(&mut v, 0.0, &mut log).unwrap();
+            // A taut spring: the SE stretched by 3 mm.
+            let x = [0.1, 0.203];
+            m.me_set_states(&x).unwrap();
+            m.me_evaluate(&mut v, 0.0, &mut log).unwrap();
+            let jac = m.jacobian(&v).unwrap();
+            let base = [x[0], x[1], 0.7, 6.0];
+            for (k, &b) in base.iter().enumerate() {
+                let h = 1e-6 * b.abs().max(1e-3);
+                let eval = |val: f64| {
+                    let mut w = v.clone();
+                    let mut mm = m.clone();
+                    let mut s = x;
+                    match k {
+                        0 | 1 => s[k] = val,
+                        2 => w.real[ACTIVATION] = val,
+                        _ => w.real[F_EXT] = val,
+                    }
+                    mm.me_set_states(&s).unwrap();
+                    mm.me_evaluate(&mut w, 0.0, &mut fmi_export::NullLog).unwrap();
+                    JACOBIAN_UNKNOWNS.map(|n| real_value(&w, n))
+                };
+                let (plus, minus) = (eval(b + h), eval(b - h));
+                for (i, name) in JACOBIAN_UNKNOWNS.iter().enumerate() {
+                    let fd = (plus[i] - minus[i]) / (2.0 * h);
+                    let an = jac.d[i][k];
+                    assert!(
+                        (fd - an).abs() <= 1e-6 * fd.abs().max(an.abs()).max(1e-6),
+                        "mode {mode} clamped {clamped}: d {name} / d {}: analytic {an}, central difference {fd}",
+                        JACOBIAN_KNOWNS[k]
+                    );
+                }
+            }
+        }
+    }
 
     #[test]
     fn table_is_consistent() {

@@ -19,6 +19,7 @@
 use crate::finite;
 use fmi_export::me::{MeEvent, MeIndicator, MeSpec, MeState};
 use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, VarDef};
+use hill_physics::jacobian::Jacobian;
 use hill_physics::pendulum::{Pendulum as Plant, PendulumInputs, PendulumParams, Perturbation};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -142,6 +143,73 @@ impl Pendulum {
         v.real[V_MTC_EXTENSOR] = finite("v_MTC_extensor", o.v_mtc_extensor)?;
         v.boolean[TOPPLED] = o.toppled;
         Ok(())
+    }
+}
+
+/// The knowns of [`Pendulum::jacobian`]: the continuous states and the inputs.
+pub const JACOBIAN_KNOWNS: [&str; 5] = ["theta", "omega", "tau", "F_flexor", "F_extensor"];
+/// The unknowns of [`Pendulum::jacobian`]: the state derivatives (omega = der(theta),
+/// der(omega)) and the Real outputs.
+pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
+    "omega",
+    "der(omega)",
+    "theta",
+    "alpha",
+    "beta",
+    "beta_dot",
+    "l_MTC_flexor",
+    "v_MTC_flexor",
+    "l_MTC_extensor",
+    "v_MTC_extensor",
+    "a_MTC_flexor",
+    "a_MTC_extensor",
+];
+
+impl Pendulum {
+    /// The Jacobian of the state derivatives and the Real outputs by the states and the inputs
+    /// at the current state (issue 26, item 4), from the analytic partials of the equation of
+    /// motion (P3), (P4) ([`PendulumParams::angular_acceleration_partials`],
+    /// [`PendulumParams::total_torque_partials`]) and the linear geometry (P6), (P7). With
+    /// `interpolate_inputs` in co-simulation the accelerations follow the inputs of the last step,
+    /// not those just set, so their partials by the inputs are 0 there; in Model Exchange
+    /// (`model_exchange`) the inputs act as set.
+    pub fn jacobian(&self, v: &Values, model_exchange: bool) -> Jacobian<12, 5> {
+        let p = &self.plant.p;
+        let (d_theta, d_torque) = p.angular_acceleration_partials(self.plant.s.theta);
+        let inputs_act = model_exchange || !v.boolean[INTERPOLATE_INPUTS];
+        let dt = p.total_torque_partials();
+        // theta'' by (theta, omega, tau, F_flexor, F_extensor).
+        let mut acc = [d_theta, 0.0, 0.0, 0.0, 0.0];
+        if inputs_act {
+            for k in 0..3 {
+                acc[2 + k] = d_torque * dt[k];
+            }
+        }
+        let r = p.r_moment;
+        let unit = |k: usize| {
+            let mut e = [0.0; 5];
+            e[k] = 1.0;
+            e
+        };
+        let scale = |x: [f64; 5], c: f64| x.map(|a| c * a);
+        let mut j = Jacobian::zeros(JACOBIAN_UNKNOWNS, JACOBIAN_KNOWNS);
+        // beta = theta - alpha(t), beta_dot = omega - alpha_dot(t), beta'' = theta'' - alpha''.
+        let rows = [
+            unit(1),
+            acc,
+            unit(0),
+            [0.0; 5],
+            unit(0),
+            unit(1),
+            scale(unit(0), -r),
+            scale(unit(1), -r),
+            scale(unit(0), r),
+            scale(unit(1), r),
+            scale(acc, -r),
+            scale(acc, r),
+        ];
+        j.d = rows;
+        j
     }
 }
 
@@ -341,6 +409,65 @@ mod tests {
 
     fn start() -> Values {
         Values::start(VARIABLES)
+    }
+
+    fn real_value(v: &Values, name: &str) -> f64 {
+        VARIABLES
+            .iter()
+            .find(|d| d.name == name && matches!(d.kind, fmi_export::Kind::Real { .. }))
+            .map_or(f64::NAN, |d| v.real[d.index as usize])
+    }
+
+    /// The Jacobian against central finite differences of the Model Exchange evaluation (states
+    /// set, inputs set, outputs read), step 1e-6 of each known, to 1e-6 relative.
+    #[test]
+    fn jacobian_matches_central_differences() -> Result<(), ModelError> {
+        let mut v = start();
+        v.integer[PERTURBATION] = 2;
+        v.real[R_MOMENT] = 0.08;
+        let mut m = Pendulum::new();
+        m.initialize(&mut v, 0.0, &mut NoLog)?;
+        let t = 0.3;
+        for (theta, omega) in [(0.1, -0.4), (-0.3, 1.2), (0.0, 0.0)] {
+            v.real[TAU] = 3.0;
+            v.real[F_FLEXOR] = 120.0;
+            v.real[F_EXTENSOR] = 80.0;
+            m.me_set_states(&[theta, omega])?;
+            m.me_evaluate(&mut v, t, &mut NoLog)?;
+            let jac = m.jacobian(&v, true);
+            let known = |v: &mut Values, m: &mut Pendulum, k: usize, x: f64| -> Result<(), ModelError> {
+                let mut s = [theta, omega];
+                match k {
+                    0 | 1 => s[k] = x,
+                    2 => v.real[TAU] = x,
+                    3 => v.real[F_FLEXOR] = x,
+                    _ => v.real[F_EXTENSOR] = x,
+                }
+                m.me_set_states(&s)
+            };
+            let base = [theta, omega, 3.0, 120.0, 80.0];
+            for (k, &b) in base.iter().enumerate() {
+                let h = 1e-6 * b.abs().max(1.0);
+                let eval = |x: f64| -> Result<Vec<f64>, ModelError> {
+                    let mut w = v.clone();
+                    let mut mm = m.clone();
+                    known(&mut w, &mut mm, k, x)?;
+                    mm.me_evaluate(&mut w, t, &mut NoLog)?;
+                    Ok(JACOBIAN_UNKNOWNS.iter().map(|n| real_value(&w, n)).collect())
+                };
+                let (plus, minus) = (eval(b + h)?, eval(b - h)?);
+                for (i, name) in JACOBIAN_UNKNOWNS.iter().enumerate() {
+                    let fd = (plus[i] - minus[i]) / (2.0 * h);
+                    let an = jac.d[i][k];
+                    assert!(
+                        (fd - an).abs() <= 1e-6 * fd.abs().max(an.abs()).max(1e-3),
+                        "d {name} / d {}: analytic {an}, central difference {fd}",
+                        JACOBIAN_KNOWNS[k]
+                    );
+                }
+            }
+        }
+        Ok(())
     }
 
     #[test]

@@ -47,6 +47,20 @@ impl AePdeLaw {
         (f_ce - self.f_ae(q)) / self.d_pde(f_ce)
     }
 
+    /// The analytic partials of [`AePdeLaw::v_ae`]: (dv_AE/dq, dv_AE/dF_CE) =
+    /// (-F_AE,max / d_PDE, (d_PDE - (F_CE - F_AE) d_PDE') / d_PDE^2) with
+    /// d_PDE' = D_PDE,max (1 - R_PDE) / F_AE,max, the slope of (A.2).
+    pub fn v_ae_partials(&self, q: f64, f_ce: f64) -> (f64, f64) {
+        let d = self.d_pde(f_ce);
+        let num = f_ce - self.f_ae(q);
+        (-self.f_ae_max / d, (d - num * self.d_pde_slope()) / (d * d))
+    }
+
+    /// d d_PDE / d F_CE of (A.2): D_PDE,max (1 - R_PDE) / F_AE,max.
+    pub fn d_pde_slope(&self) -> f64 {
+        self.d_pde_max * (1.0 - self.r_pde) / self.f_ae_max
+    }
+
     /// (A.6): Hill parameter A = R_PDE / (1 - R_PDE) F_AE,max (N).
     pub fn hill_a(&self) -> f64 {
         self.r_pde / (1.0 - self.r_pde) * self.f_ae_max
@@ -164,6 +178,17 @@ pub struct CeOutputs {
     pub d_pde: f64,
 }
 
+/// The gradients of the [`CeOutputs`] by (l_AE, l_CE, q, F_ext) ([`Ce::output_partials`]).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct CePartials {
+    pub f_ce: [f64; 4],
+    pub f_ae: [f64; 4],
+    pub f_pde: [f64; 4],
+    pub v_ae: [f64; 4],
+    pub v_ce: [f64; 4],
+    pub d_pde: [f64; 4],
+}
+
 /// The contractile element with its state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Ce {
@@ -245,6 +270,53 @@ impl Ce {
             v_ce,
             d_pde: law.d_pde(f_ce),
         }
+    }
+
+    /// The analytic partials of [`Ce::outputs_at`] by (l_AE, l_CE, q, F_ext) for a massless end
+    /// (m_load = 0; with a load mass the end velocity is a state and `None` is returned). At the
+    /// slack point of the clamped spring (extension 0) the branch the force took: F_SE = 0.
+    pub fn output_partials(&self, s: &CeState, u: &CeInputs) -> Option<CePartials> {
+        if self.p.m_load > 0.0 && self.p.mode == SeMode::Spring {
+            return None;
+        }
+        let law = &self.p.law;
+        let f_ce = self.f_se(s, u);
+        // d F_CE by (l_AE, l_CE, q, F_ext), the branches of `f_se`.
+        let df = match (self.p.mode, u.clamped) {
+            (SeMode::Gearing, true) => [0.0, 0.0, law.f_ae_max, 0.0],
+            (SeMode::Spring, true) => {
+                let k = if s.l_ce - s.l_ae - self.p.l_se0 > 0.0 {
+                    self.p.k_se
+                } else {
+                    0.0
+                };
+                [-k, k, 0.0, 0.0]
+            }
+            (_, false) => [0.0, 0.0, 0.0, 1.0],
+        };
+        let (dv_dq, dv_df) = law.v_ae_partials(u.q, f_ce);
+        let mut dv_ae = df.map(|x| dv_df * x);
+        dv_ae[2] += dv_dq;
+        let dv_ce = match (self.p.mode, u.clamped) {
+            (_, true) => [0.0; 4],
+            (SeMode::Gearing, false) => dv_ae.map(|x| x / (1.0 - self.p.kappa_v)),
+            (SeMode::Spring, false) => dv_ae,
+        };
+        let df_ae = [0.0, 0.0, law.f_ae_max, 0.0];
+        let mut df_pde = df;
+        df_pde[2] -= law.f_ae_max;
+        Some(CePartials {
+            f_ce: df,
+            f_ae: df_ae,
+            f_pde: df_pde,
+            v_ae: if self.p.mode == SeMode::Gearing && u.clamped {
+                [0.0; 4]
+            } else {
+                dv_ae
+            },
+            v_ce: dv_ce,
+            d_pde: df.map(|x| law.d_pde_slope() * x),
+        })
     }
 
     /// Outputs in the current state.

@@ -5,6 +5,7 @@
 
 pub mod ce;
 pub mod delay_pid;
+pub mod jacobian;
 pub mod muscle;
 pub mod ode;
 pub mod pendulum;
