@@ -6,6 +6,7 @@
 
 pub mod ce;
 pub mod delay_pid;
+pub mod jacobian;
 pub mod muscle;
 pub mod ode;
 pub mod pendulum;
