@@ -2,7 +2,7 @@
 //! step, stop time, recorded variables, scheduled input changes, and parameter sweeps. The same
 //! files drive the fmpy scripts.
 
-use super::slave::FmiVersion;
+use super::fmu::FmiVersion;
 use anyhow::{anyhow, bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

@@ -12,6 +12,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::{CallbackFunctions, Fmi2Error};
 use fmi::traits::FmiImport;
 use std::ffi::CString;
+use std::path::Path;
 use std::ptr::null_mut;
 use std::sync::Arc;
 
@@ -54,6 +55,44 @@ fn first_missing<'a>(names: &[(&'a str, bool)]) -> Vec<&'a str> {
         .collect()
 }
 
+/// The FMI 2.0 FMU of `info` unpacked by the `fmi` crate (into a temporary folder, removed when
+/// the import is dropped), with the GUID of its modelDescription checked against `info`'s. The
+/// one unpacking of an FMI 2.0 FMU, for the co-simulation ([`Import2::open`]) and the monolithic
+/// mode ([`unpack_me`]).
+fn unpack(info: &FmuInfo) -> Result<Fmi2Import> {
+    let import: Fmi2Import = fmi::import::from_path(&info.path)
+        .map_err(|e| anyhow!("importing {}: {e}", info.path.display()))?;
+    if import.model_description().guid != info.guid {
+        bail!(
+            "{}: GUID mismatch between the archive and the importer",
+            info.path.display()
+        );
+    }
+    Ok(import)
+}
+
+/// The FMI 2.0 FMU of `info` unpacked for Model Exchange: its instances are made by the `fmi`
+/// crate (`Fmi2Import::instantiate_me`), which loads the binary from its own folder table, so
+/// this fails, naming both paths, where that table and [`super::fmu::platform`] disagree (on
+/// aarch64 macOS the `fmi` crate 0.8 knows no FMI 2.0 folder).
+pub fn unpack_me(info: &FmuInfo) -> Result<Fmi2Import> {
+    let import = unpack(info)?;
+    let theirs = import.shared_lib_path(&info.model_identifier);
+    match theirs {
+        Ok(p) if p == Path::new(&info.binary) => Ok(import),
+        other => bail!(
+            "FMU {}: the Model Exchange import (the `fmi` crate) would load {} rather than the \
+             binary of this platform, {}",
+            info.path.display(),
+            match other {
+                Ok(p) => p.display().to_string(),
+                Err(e) => format!("nothing ({e})"),
+            },
+            info.binary
+        ),
+    }
+}
+
 /// One FMI 2.0 FMU, unpacked and its binary loaded once; instances share the library.
 pub struct Import2 {
     lib: Arc<Fmi2Binding>,
@@ -78,23 +117,17 @@ impl Import2 {
     /// Unpack the FMU of `info`, check its GUID, load its binary and resolve every function the
     /// master calls.
     pub fn open(info: &FmuInfo) -> Result<Self> {
-        let import: Fmi2Import = fmi::import::from_path(&info.path)
-            .map_err(|e| anyhow!("importing {}: {e}", info.path.display()))?;
-        let md = import.model_description();
-        if md.guid != info.guid {
-            bail!(
-                "{}: GUID mismatch between the archive and the importer",
-                info.path.display()
-            );
-        }
-        let id = md
-            .co_simulation
-            .as_ref()
-            .map(|cs| cs.model_identifier.clone())
-            .ok_or_else(|| anyhow!("FMU {} has no co-simulation interface", info.path.display()))?;
-        let lib = import
-            .binding(&id)
-            .map_err(|e| anyhow!("FMU {}: loading its binary: {e}", info.path.display()))?;
+        let import = unpack(info)?;
+        let so = import.archive_path().join(&info.binary);
+        // SAFETY: loading the FMU's binary runs its initializers; an FMU is trusted code (as in
+        // every FMI importer).
+        let lib = unsafe { Fmi2Binding::new(&so) }.map_err(|e| {
+            anyhow!(
+                "FMU {}: loading its binary {}: {e}",
+                info.path.display(),
+                info.binary
+            )
+        })?;
         let missing = first_missing(&[
             ("fmi2Instantiate", lib.fmi2Instantiate.is_ok()),
             ("fmi2FreeInstance", lib.fmi2FreeInstance.is_ok()),
@@ -133,7 +166,7 @@ impl Import2 {
             set_boolean: resolved!(lib, fmi2SetBoolean),
             do_step: resolved!(lib, fmi2DoStep),
         };
-        let guid = CString::new(md.guid.as_str()).map_err(|_| anyhow!("GUID with a NUL"))?;
+        let guid = CString::new(info.guid.as_str()).map_err(|_| anyhow!("GUID with a NUL"))?;
         let resources = CString::new(import.canonical_resource_path_string())
             .map_err(|_| anyhow!("resource path with a NUL"))?;
         Ok(Self {

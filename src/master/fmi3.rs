@@ -81,23 +81,6 @@ fn check(s: u32) -> Result<(), Status3> {
     }
 }
 
-/// The platform tuple of the binaries folder of this build (FMI 3.0, section 2.5.1.1).
-pub fn platform_binary(model_identifier: &str) -> String {
-    let os = match std::env::consts::OS {
-        "macos" => "darwin",
-        other => other,
-    };
-    let ext = match os {
-        "windows" => "dll",
-        "darwin" => "dylib",
-        _ => "so",
-    };
-    format!(
-        "binaries/{}-{os}/{model_identifier}.{ext}",
-        std::env::consts::ARCH
-    )
-}
-
 /// One FMI 3.0 FMU, unpacked and its binary loaded once; instances share the library.
 pub struct Import3 {
     lib: Arc<Fmi3Binding>,
@@ -109,7 +92,7 @@ pub struct Import3 {
 }
 
 impl Import3 {
-    /// Unpack the FMU of `info` and load its binary for this platform.
+    /// Unpack the FMU of `info` and load its binary for this platform ([`FmuInfo::binary`]).
     pub fn open(info: &FmuInfo) -> Result<Self> {
         let path = &info.path;
         let dir = tempfile::Builder::new()
@@ -122,7 +105,7 @@ impl Import3 {
             .map_err(|e| anyhow!("FMU {} is not a valid zip archive: {e}", path.display()))?;
         zip.extract(dir.path())
             .map_err(|e| anyhow!("FMU {}: unpacking failed: {e}", path.display()))?;
-        let so = dir.path().join(platform_binary(&info.model_identifier));
+        let so = dir.path().join(&info.binary);
         // SAFETY: loading the FMU's binary runs its initializers; an FMU is trusted code (as in
         // every FMI importer).
         let lib = unsafe { Fmi3Binding::new(&so) }
@@ -405,10 +388,4 @@ impl Instance3 {
         // SAFETY: see the impl comment.
         check(unsafe { self.lib.fmi3Terminate(self.ptr) })
     }
-}
-
-/// The folder of the FMU binaries of this platform inside an FMI 3.0 archive.
-pub fn binary_dir() -> String {
-    let b = platform_binary("x");
-    b.rsplit_once('/').map(|(d, _)| d.to_string()).unwrap_or(b)
 }

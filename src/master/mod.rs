@@ -1,20 +1,22 @@
 //! The co-simulation master: experiment files, FMU checks, and fixed-step Jacobi / Gauss-Seidel
-//! coupling of FMI 2.0 and FMI 3.0 co-simulation FMUs (FMI 2.0 unpacked by the `fmi` crate and
-//! called through the `fmi-sys` bindings, [`fmi2`]; FMI 3.0 through the same bindings, [`fmi3`];
-//! one interface over both, [`slave`]), and the monolithic mode over the FMI 2.0 Model Exchange
-//! FMUs, [`monolithic`].
+//! coupling of FMI 2.0 and FMI 3.0 co-simulation FMUs (the FMU file, its FMI version and the
+//! binary folder of this host, [`fmu`]; the FMUs of a file opened for either mode, [`open`]; FMI
+//! 2.0 unpacked by the `fmi` crate and called through the `fmi-sys` bindings, [`fmi2`]; FMI 3.0
+//! through the same bindings, [`fmi3`]; one interface over both, [`slave`]), and the monolithic
+//! mode over the FMI 2.0 Model Exchange FMUs, [`monolithic`].
 
 pub mod experiment;
 pub mod fmi2;
 pub mod fmi3;
 pub mod fmu;
 pub mod monolithic;
+pub mod open;
 pub mod sim;
 pub mod slave;
 
 pub use experiment::{Algorithm, Experiment, FmuSpec, Loaded, Value};
+pub use fmu::FmiVersion;
 pub use sim::{Prepared, Profile, Rows, RunResult};
-pub use slave::FmiVersion;
 
 /// Where the FMUs are when neither `--fmu-dir` nor `HILL_FMU_DIR` says otherwise: the
 /// `target/fmu` folder of the checkout this crate was built in (`cargo xtask package` writes it).

@@ -6,49 +6,9 @@
 
 use super::fmi2::{Import2, Instance2, State2};
 use super::fmi3::{Import3, Instance3, Status3, DISCARD};
-use super::fmu::FmuInfo;
+use super::fmu::{FmiVersion, FmuInfo};
 use anyhow::{anyhow, Result};
 use fmi::fmi2::Fmi2Error;
-use serde::{Deserialize, Serialize};
-
-/// The FMI version an instance is imported with.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
-pub enum FmiVersion {
-    #[default]
-    #[serde(rename = "2.0")]
-    V2,
-    #[serde(rename = "3.0")]
-    V3,
-}
-
-impl FmiVersion {
-    /// `"2.0"` or `"3.0"` (also `"2"`, `"3"`); `None` for anything else.
-    pub fn parse(s: &str) -> Option<Self> {
-        match s.trim() {
-            "2.0" | "2" => Some(Self::V2),
-            "3.0" | "3" => Some(Self::V3),
-            _ => None,
-        }
-    }
-
-    /// The prefix of the C functions: `fmi2` or `fmi3`.
-    pub fn prefix(self) -> &'static str {
-        match self {
-            Self::V2 => "fmi2",
-            Self::V3 => "fmi3",
-        }
-    }
-}
-
-/// `2.0` or `3.0`, as the `fmiVersion` attribute writes it.
-impl std::fmt::Display for FmiVersion {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(match self {
-            Self::V2 => "2.0",
-            Self::V3 => "3.0",
-        })
-    }
-}
 
 /// A status an FMU returned that is not OK / Warning.
 #[derive(Debug)]

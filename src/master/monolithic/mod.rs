@@ -51,10 +51,12 @@ mod run;
 pub use run::Stats;
 
 use super::experiment::Loaded;
-use super::fmu::{FmuInfo, VarInfo, VarType};
+use super::fmi2;
+use super::fmu::{FmiVersion, FmuInfo, VarInfo, VarType};
+use super::open::{open_fmus, Opened};
 use super::sim::resolve;
-use super::slave::{FmiVersion, Import};
-use anyhow::{anyhow, bail, Result};
+use super::slave::Import;
+use anyhow::{bail, Result};
 use describe::MeDesc;
 use fmi::fmi2::import::Fmi2Import;
 use std::path::Path;
@@ -147,35 +149,13 @@ impl Monolithic {
                 bail!("--sampled {s}: the experiment has no instance \"{s}\"");
             }
         }
-        let mut names: Vec<String> = exp.order.clone();
-        for k in exp.fmus.keys() {
-            if !names.contains(k) {
-                names.push(k.clone());
-            }
-        }
-        if exp.fmus.values().any(|s| !s.fmu().ends_with(".fmu")) {
-            super::require_fmu_dir(fmu_dir)?;
-        }
-        let (mut infos, mut kinds) = (Vec::new(), Vec::new());
+        let Opened { names, infos } = open_fmus(&loaded, fmu_dir)?;
+        let mut kinds = Vec::new();
         let (mut n_x, mut n_z) = (0, 0);
-        for n in &names {
-            let path = loaded.fmu_file(n, fmu_dir);
+        for (n, info) in names.iter().zip(&infos) {
             let spec = exp.fmus[n].fmu();
-            let info = FmuInfo::open(&path)
-                .map_err(|e| loaded.err(spec, format!("instance \"{n}\": {e:#}")))?;
-            let want = loaded.fmi_version(n);
-            if info.version != want {
-                bail!(loaded.err(
-                    spec,
-                    format!(
-                        "instance \"{n}\": FMU {} is an FMI {} FMU, not FMI {want}",
-                        path.display(),
-                        info.version
-                    )
-                ));
-            }
             let kind = if opts.sampled.contains(n) {
-                Kind::Cs(Import::open(&info)?)
+                Kind::Cs(Import::open(info)?)
             } else {
                 if info.version != FmiVersion::V2 {
                     bail!(loaded.err(
@@ -188,7 +168,7 @@ impl Monolithic {
                         )
                     ));
                 }
-                let desc = match describe::describe(&info)? {
+                let desc = match describe::describe(info)? {
                     Some(d) => d,
                     None => bail!(loaded.err(
                         spec,
@@ -197,11 +177,11 @@ impl Monolithic {
                              the monolithic mode cannot integrate it in the ODE; step it as \
                              co-simulation at the output points with --sampled {n}",
                             info.model_identifier,
-                            path.display()
+                            info.path.display()
                         )
                     )),
                 };
-                let import = Box::new(me_import(&info)?);
+                let import = Box::new(fmi2::unpack_me(info)?);
                 let offset = n_x;
                 n_x += desc.n_states;
                 n_z += desc.n_indicators;
@@ -211,7 +191,6 @@ impl Monolithic {
                     offset,
                 }
             };
-            infos.push(info);
             kinds.push(kind);
         }
         let var = |r: &str| resolve(&loaded, &names, &infos, r);
@@ -318,20 +297,6 @@ fn live(order: &[usize], conns: &[Conn], kinds: &[Kind]) -> Vec<usize> {
         .zip(is_live)
         .filter_map(|(&j, l)| l.then_some(j))
         .collect()
-}
-
-/// Import an FMI 2.0 FMU for Model Exchange (its binary loaded once).
-fn me_import(info: &FmuInfo) -> Result<Fmi2Import> {
-    use fmi::traits::FmiImport;
-    let import: Fmi2Import = fmi::import::from_path(&info.path)
-        .map_err(|e| anyhow!("importing {}: {e}", info.path.display()))?;
-    if import.model_description().guid != info.guid {
-        bail!(
-            "{}: GUID mismatch between the archive and the importer",
-            info.path.display()
-        );
-    }
-    Ok(import)
 }
 
 /// The connections between Model Exchange FMUs in evaluation order: connection c2 (source

@@ -1,9 +1,10 @@
-//! [`Prepared::new`]: open every FMU, resolve and check every reference of the experiment file
+//! [`Prepared::new`]: open every FMU ([`open_fmus`]), resolve and check every reference of the experiment file
 //! (causality, type, unit), order the instances for Gauss-Seidel, import the binaries; and
 //! [`Prepared::points`], the runs of the file.
 
 use super::super::experiment::{split, Loaded, Value};
 use super::super::fmu::{FmuInfo, VarInfo, VarType};
+use super::super::open::{open_fmus, Opened};
 use super::super::slave::Import;
 use super::batch::{renumber, Batch};
 use super::Prepared;
@@ -16,42 +17,7 @@ impl Prepared {
     pub fn new(loaded: Loaded, fmu_dir: &Path) -> Result<Self> {
         let exp = &loaded.exp;
         // Instances in declaration order (for Gauss-Seidel tie-breaks).
-        let mut names: Vec<String> = if exp.order.is_empty() {
-            exp.fmus.keys().cloned().collect()
-        } else {
-            exp.order.clone()
-        };
-        for k in exp.fmus.keys() {
-            if !names.contains(k) {
-                names.push(k.clone());
-            }
-        }
-        // FMUs named by model identifier come from `fmu_dir`: say so when it is missing.
-        if let Some((n, spec)) = exp.fmus.iter().find(|(_, s)| !s.fmu().ends_with(".fmu")) {
-            super::super::require_fmu_dir(fmu_dir)
-                .map_err(|e| loaded.err(spec.fmu(), format!("instance \"{n}\": {e:#}")))?;
-        }
-        let mut infos = Vec::new();
-        for n in &names {
-            let path = loaded.fmu_file(n, fmu_dir);
-            let spec = exp.fmus[n].fmu();
-            let info = FmuInfo::open(&path)
-                .map_err(|e| loaded.err(spec, format!("instance \"{n}\": {e:#}")))?;
-            let want = loaded.fmi_version(n);
-            if info.version != want {
-                bail!(loaded.err(
-                    spec,
-                    format!(
-                        "instance \"{n}\": FMU {} is an FMI {} FMU, but the instance is run with \
-                         FMI {want}: give its entry \"fmi_version\": \"{}\" (or another file)",
-                        path.display(),
-                        info.version,
-                        info.version
-                    )
-                ));
-            }
-            infos.push(info);
-        }
+        let Opened { names, infos } = open_fmus(&loaded, fmu_dir)?;
         let var = |r: &str| resolve(&loaded, &names, &infos, r);
         // Connections: output -> input, same type, same unit.
         let mut graph: Vec<Vec<usize>> = vec![Vec::new(); names.len()];
