@@ -100,7 +100,7 @@ def test_wheel_fmus_and_experiments_are_the_packaged_files(wheel):
 
 
 EXAMPLE = r'''
-import json, sys
+import json, pathlib, sys
 import numpy as np
 import hill_fmus
 from fmpy import simulate_fmu
@@ -109,7 +109,7 @@ inputs = np.array([(0.0, 1.0, True, 5.0), (3.0, 1.0, False, 5.0)],
                   dtype=[('time', float), ('activation', float), ('clamped', bool), ('F_ext', float)])
 out = {"version": hill_fmus.__version__, "ids": list(hill_fmus.ids()), "module": hill_fmus.__file__,
        "experiments": list(hill_fmus.experiments()),
-       "e5": str(hill_fmus.experiment("e5_muscles")), "typed": (hill_fmus.path("muscle").parents[1] / "py.typed").is_file()}
+       "e5": str(hill_fmus.experiment("e5_muscles")), "typed": pathlib.Path(hill_fmus.__file__).with_name("py.typed").is_file()}
 for fmi in (2, 3):
     path = hill_fmus.path('contractile_element', fmi=fmi)
     r = simulate_fmu(str(path), stop_time=3.5, output_interval=1e-3, input=inputs,
