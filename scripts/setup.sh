@@ -2,8 +2,10 @@
 # Install what the build and the tests need on a fresh Debian machine:
 # - Debian packages: fonts-dejavu-core (figure labels), libclang-dev (bindgen of the `fmi` crate's
 #   fmi-sys, used by the Rust importer tests), libtbb12 (the ecos library of ecospy,
-#   tests/python/test_ecos.py), gcc-mingw-w64-x86-64 (the linker of the win64 FMU binaries) and
-#   wine64 (runs the win64 binaries in the tests);
+#   tests/python/test_ecos.py), gcc-mingw-w64-x86-64 (the linker of the win64 FMU binaries and of
+#   the Windows `hill`), mingw-w64-x86-64-dev (the mingw-w64 C headers, which bindgen of fmi-sys
+#   reads when `hill` is built for x86_64-pc-windows-gnu, docs/master.md) and wine64 (runs the
+#   win64 binaries and the Windows `hill` in the tests);
 # - the rustup targets of the FMU platforms (x86_64-pc-windows-gnu, x86_64-apple-darwin,
 #   aarch64-apple-darwin) and cargo-zigbuild (links the linux64 binaries against a glibc 2.17
 #   floor and the universal2 macOS dylibs, with zig from the venv's `ziglang`);
@@ -12,7 +14,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need=()
-for pkg in libclang-dev fonts-dejavu-core libtbb12 gcc-mingw-w64-x86-64 wine64; do
+for pkg in libclang-dev fonts-dejavu-core libtbb12 gcc-mingw-w64-x86-64 mingw-w64-x86-64-dev wine64; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then

@@ -4,24 +4,15 @@
 # Exchange, the binaries/x86_64-windows DLLs of target/fmu/fmi3), tests/fuzz_c_api.rs (its short run: 20,000 calls per FMU, or
 # HILL_FUZZ_CALLS) and tests/platform_runs.rs (the win64 runs compared with the linux64 ones, which the Linux
 # `cargo test --test platform_runs` writes first), built for x86_64-pc-windows-gnu as the
-# `capi_tests` crate (tests/capi/Cargo.toml).
+# `capi_tests` crate (tests/capi/Cargo.toml); then the `hill` master built for Windows against the
+# same DLLs, its CSVs compared with the Linux master's (scripts/test-win64-master.sh).
 #
-# Wine 8 lacks bcryptprimitives.dll, from which Rust's std imports ProcessPrng (real Windows 10
-# and later ship it): the test-only stand-in tests/capi/bcryptprimitives.c is built here with
-# mingw-w64 into target/wine-shim and found through WINEPATH. The FMUs never include it.
+# The Wine environment (and the check that wine and mingw-w64 are installed): scripts/wine-env.sh.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$(pwd)"
 target="${CARGO_TARGET_DIR:-$root/target}"
-for t in wine x86_64-w64-mingw32-gcc; do
-  command -v "$t" >/dev/null || { echo "test-win64: $t is missing (scripts/setup.sh installs it)" >&2; exit 1; }
-done
-shim="$target/wine-shim"
-mkdir -p "$shim"
-x86_64-w64-mingw32-gcc -O2 -shared -o "$shim/bcryptprimitives.dll" tests/capi/bcryptprimitives.c -ladvapi32
-export WINEPATH="Z:${shim//\//\\}"
-export WINEDEBUG=-all
-export CARGO_TARGET_X86_64_PC_WINDOWS_GNU_RUNNER=wine
+source scripts/wine-env.sh
 # The linux64 reference traces of the platform comparison.
 cargo test --release --quiet --test platform_runs
 win=(--release -p capi_tests --features win64 --target x86_64-pc-windows-gnu)
@@ -30,3 +21,5 @@ cargo clippy "${win[@]}" --all-targets --quiet -- -D warnings
 cargo test "${win[@]}" --test conformance_matrix --test fuzz_c_api --test me_conformance --test fmi3_me
 # With the report of which outputs differ from linux64 and by how much.
 cargo test "${win[@]}" --test platform_runs -- --nocapture
+# The master built for Windows: its CSVs byte for byte against the Linux master's.
+scripts/test-win64-master.sh
