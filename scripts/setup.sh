@@ -2,8 +2,10 @@
 # Install what the build and the tests need on a fresh Debian machine:
 # - Debian packages: fonts-dejavu-core (figure labels), libclang-dev (bindgen of the `fmi` crate's
 #   fmi-sys, used by the Rust importer tests), libtbb12 (the ecos library of ecospy,
-#   tests/python/test_ecos.py), gcc-mingw-w64-x86-64 (the linker of the win64 FMU binaries) and
-#   wine64 (runs the win64 binaries in the tests); qemu-user (runs aarch64 Linux programs) and
+#   tests/python/test_ecos.py), gcc-mingw-w64-x86-64 (the linker of the win64 FMU binaries and of
+#   the Windows `hill`), mingw-w64-x86-64-dev (the mingw-w64 C headers, which bindgen of fmi-sys
+#   reads when `hill` is built for x86_64-pc-windows-gnu, docs/master.md) and wine64 (runs the
+#   win64 binaries and the Windows `hill` in the tests); qemu-user (runs aarch64 Linux programs) and
 #   gcc-aarch64-linux-gnu (the linker of the aarch64 test programs, with the aarch64 glibc of
 #   libc6-arm64-cross that qemu loads them with), for scripts/test-aarch64.sh;
 # - the rustup targets of the FMU platforms (x86_64-pc-windows-gnu, aarch64-unknown-linux-gnu,
@@ -15,7 +17,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 need=()
-for pkg in libclang-dev fonts-dejavu-core libtbb12 gcc-mingw-w64-x86-64 wine64 \
+for pkg in libclang-dev fonts-dejavu-core libtbb12 gcc-mingw-w64-x86-64 mingw-w64-x86-64-dev wine64 \
   qemu-user gcc-aarch64-linux-gnu libc6-arm64-cross; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
