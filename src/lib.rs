@@ -5,7 +5,6 @@
 
 pub mod bench;
 pub mod experiments;
-pub mod figure;
 pub mod master;
 pub mod output;
 pub mod par;

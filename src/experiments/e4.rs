@@ -5,7 +5,7 @@
 use crate::experiments::e1::TABLE1;
 use crate::master::{Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
-use crate::plot::{self, Panel, Series, COLORS};
+use crate::plot::{self, Layout, Plot, Style, Trace, COLORS};
 use anyhow::{anyhow, Result};
 use hill_physics::ce::hill_velocity;
 use std::fmt::Write;
@@ -110,27 +110,37 @@ pub fn run(file: &Path, fmu_dir: &Path, out: &Path) -> Result<(String, Vec<Point
             .filter(|p| p.muscle == m.name)
             .map(|p| (-p.v_ce, p.f_ce))
             .collect();
-        panels.push(Panel {
+        panels.push(Plot {
             title: format!("{} (v_max {:.3} m/s)", m.name, v_max),
             x_label: "shortening velocity -v_CE [m/s]".into(),
             y_label: "F_CE [N]".into(),
-            series: vec![
-                Series {
+            traces: vec![
+                Trace {
                     label: "hyperbola (A.5)".into(),
                     xy: curve,
                     color: COLORS[i],
-                    points: false,
+                    style: Style::Solid(2),
                 },
-                Series {
+                Trace {
                     label: "CE FMU quick release".into(),
                     xy: sims,
                     color: BLACK_RGB,
-                    points: true,
+                    style: Style::Crosses(5),
                 },
             ],
+            ..Plot::default()
         });
     }
-    plot::grid(out, "fig3b_fv_six_muscles", 2, 3, &panels)?;
+    let layout = Layout {
+        title: "Fig. 3b: force-velocity of the six Table 1 muscles, hyperbola (A.5) with A, B of Table 1 \
+                and the CE FMU's quick releases (kappa_v = 0)"
+            .into(),
+        rows: 2,
+        cols: 3,
+        panel: (760, 480),
+        legend_width: 230,
+    };
+    plot::write(out, "fig3b_fv_six_muscles", &layout, &panels)?;
     super::figures::fig3b_normalized(out)?;
     let dev = max_rel_dev(&points);
     let mut md = String::new();

@@ -12,10 +12,9 @@
 use super::e5::experiment_path;
 use super::e5_status::{classify, lag, Status, LONG_STOP};
 use super::e5_verdict::pendulum_of;
-use crate::figure::{self, Layout, Plot, Style, Trace};
 use crate::master::{Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
-use crate::plot::COLORS;
+use crate::plot::{self, Layout, Plot, Style, Trace, COLORS};
 use crate::stability::delay::{controller, critical_delay, is_stable, Plant};
 use crate::stability::Options;
 use crate::stance::{paper_controller, Actuator, Calibration};
@@ -447,6 +446,7 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
     };
     frac.push(marker(0.0, 100.0));
     paper.push(marker(-2.0, 2.0));
+    censored(rows, &mut frac, &mut paper);
     paper.push(Trace {
         label: "Re s = 0".into(),
         xy: vec![(0.0, 0.0), (0.3, 0.0)],
@@ -455,7 +455,8 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
     });
     let panels = [
         Plot {
-            title: "stable share of the E6 gain range (coarse grid)".into(),
+            title: "stable share of the E6 gain range (rings: still stable at the sweep's edge)"
+                .into(),
             x_label: "feedback delay [s]".into(),
             y_label: "stable gains [%]".into(),
             traces: frac,
@@ -463,7 +464,7 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
             y_range: Some((-2.0, 102.0)),
         },
         Plot {
-            title: "paper's gains: rightmost root (clipped to +-2)".into(),
+            title: "paper's gains: rightmost root (rings: beyond +-2, drawn at the edge)".into(),
             x_label: "feedback delay [s]".into(),
             y_label: "Re s [1/s]".into(),
             traces: paper,
@@ -474,10 +475,64 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
     let layout = Layout {
         rows: 1,
         cols: 2,
-        panel: (640 + 190, 440),
-        legend_width: 190,
-        title: "Delay sweep: linear stability of the stance loops at the upright (E5 calibration)"
+        panel: (800 + 420, 560),
+        legend_width: 420,
+        title: "Delay sweep: linear stability of the stance loops at the upright (E5 calibration)\n\
+                a ring at 0.3 s: a stable gain remains at the sweep's last delay, so the largest stable delay is \
+                at least 0.3 s (censored), not 0.3 s"
             .into(),
     };
-    figure::write(out, "fig5_delay_sweep", &layout, &panels)
+    plot::write(out, "fig5_delay_sweep", &layout, &panels)
+}
+
+/// The censored values of `fig5_delay_sweep` as rings: the stable share at the last delay where
+/// it is still above 0 (the largest stable delay lies beyond the sweep), and the paper's gains'
+/// rightmost real parts outside the drawn +-2 1/s (at the edge).
+fn censored(rows: &[Row], frac: &mut Vec<Trace>, paper: &mut Vec<Trace>) {
+    let last = rows
+        .iter()
+        .map(|r| r.delay)
+        .fold(f64::NEG_INFINITY, f64::max);
+    let mut edge = Vec::new();
+    let mut clipped = Vec::new();
+    for (li, _) in LOOPS.iter().enumerate() {
+        let of = rows.iter().filter(|r| r.loop_ == li);
+        let e: Vec<_> = of
+            .clone()
+            .filter(|r| r.delay == last && r.stable > 0)
+            .map(|r| (r.delay, 100.0 * r.stable as f64 / r.points.max(1) as f64))
+            .collect();
+        let c: Vec<_> = of
+            .filter(|r| r.paper.abs() > 2.0)
+            .map(|r| (r.delay, r.paper.clamp(-2.0, 2.0)))
+            .collect();
+        for (to, xy) in [(&mut edge, e), (&mut clipped, c)] {
+            if !xy.is_empty() {
+                to.push(Trace {
+                    label: String::new(),
+                    xy,
+                    color: COLORS[li],
+                    style: Style::Rings(7),
+                });
+            }
+        }
+    }
+    for (to, rings, label) in [
+        (
+            frac,
+            edge,
+            format!("stable at {last} s: largest stable delay >= {last} s"),
+        ),
+        (paper, clipped, "|Re s| > 2 1/s, drawn at +-2".to_string()),
+    ] {
+        if !rings.is_empty() {
+            to.extend(rings);
+            to.push(Trace {
+                label,
+                xy: Vec::new(),
+                color: COLORS[5],
+                style: Style::Rings(7),
+            });
+        }
+    }
 }

@@ -1,10 +1,10 @@
 //! Figures of E3 and E4 for reading: Fig. 3a (`e3_fig3a`) of the rig's quick releases, and the
-//! normalized overlay of Fig. 3b (`fig3b_normalized`) of the six Table 1 muscles. Both are drawn
-//! with [`crate::figure`] (legends beside the panels, at least 1200 px wide).
+//! normalized overlay of Fig. 3b (`fig3b_normalized`) of the six Table 1 muscles, in the colours
+//! of `fig3b_fv_six_muscles`. Both are drawn with [`crate::plot`] (legends beside the panels).
 
 use super::e1::TABLE1;
 use super::e3::{E3, N_FORCES, N_REPS, RAT_A, RAT_B, RAT_F_MAX};
-use crate::figure::{self, Layout, Plot, Style, Trace, TAB10};
+use crate::plot::{self, sequential, Layout, Plot, Style, Trace, COLORS};
 use anyhow::Result;
 use hill_physics::ce::hill_velocity;
 use plotters::style::RGBColor;
@@ -24,27 +24,30 @@ fn hyperbola(a: f64, b: f64, f0: f64, n: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Fig. 3a: left, F_CE over the shortening velocity, the 190 trials coloured by their seed set
-/// (repetition k of every force has seed 10000 + 100 i + k), the least-squares hyperbola, the
-/// theory (A.6) of the controller's law and the rat gastrocnemius of Table 1 (the same law here:
-/// dashed over dotted); right, the velocity residuals from the theory, where fit and theory part.
+/// Fig. 3a: left, F_CE over the shortening velocity, the 190 trials coloured by their load
+/// F_ext (the 10 seeded repetitions of a load share its colour; one legend, on the left), the
+/// least-squares hyperbola, the theory (A.6) of the controller's law and the rat gastrocnemius of
+/// Table 1 (the same law here: dashed over dotted); right, the velocity residuals from the theory,
+/// where fit and theory part.
 pub fn fig3a(out: &Path, e: &E3) -> Result<()> {
     let (ta, tb, tf0) = e.theory;
     let f = &e.fit;
     let mut left = Vec::new();
     let mut right = Vec::new();
-    for rep in 0..N_REPS {
-        let pts: Vec<_> = e.points.iter().filter(|p| p.rep == rep).collect();
-        let color = TAB10[rep % TAB10.len()];
-        let label = format!("seeds 10000 + 100 i + {rep}");
+    let colors = sequential(N_FORCES);
+    for (i, &color) in colors.iter().enumerate() {
+        let pts: Vec<_> = e.points.iter().filter(|p| p.i == i).collect();
+        let Some(load) = pts.first().map(|p| p.f_ext) else {
+            continue;
+        };
         left.push(Trace {
-            label: label.clone(),
+            label: format!("F_ext {load:.2} N ({} % F_max)", 5 * i),
             xy: pts.iter().map(|p| (-p.v_ce, p.f_ce)).collect(),
             color,
             style: Style::Dots(3),
         });
         right.push(Trace {
-            label,
+            label: String::new(),
             xy: pts
                 .iter()
                 .map(|p| (p.f_ce, 1e3 * (p.v_ce - hill_velocity(p.f_ce, tf0, ta, tb))))
@@ -53,6 +56,12 @@ pub fn fig3a(out: &Path, e: &E3) -> Result<()> {
             style: Style::Dots(3),
         });
     }
+    right.push(Trace {
+        label: format!("{N_REPS} trials per load, coloured by F_ext as on the left"),
+        xy: Vec::new(),
+        color: colors[N_FORCES / 2],
+        style: Style::Dots(3),
+    });
     let fit_label = format!(
         "fit: A {:.3} N, B {:.4} m/s, F0 {:.2} N, R^2 {:.4}",
         f.a, f.b, f.f0, f.r2
@@ -124,10 +133,10 @@ pub fn fig3a(out: &Path, e: &E3) -> Result<()> {
         ),
         rows: 1,
         cols: 2,
-        panel: (1150, 760),
-        legend_width: 330,
+        panel: (1250, 780),
+        legend_width: 470,
     };
-    figure::write(out, "e3_fig3a", &layout, &plots)
+    plot::write(out, "e3_fig3a", &layout, &plots)
 }
 
 /// The normalized Fig. 3b: the six Table 1 muscles' hyperbolas (A.5), F/F0 over the shortening
@@ -138,39 +147,58 @@ pub fn fig3b_normalized(out: &Path) -> Result<()> {
     let mut by_vmax = Vec::new();
     let mut by_lopt = Vec::new();
     for (k, m) in TABLE1.iter().enumerate() {
-        let color = TAB10[k % TAB10.len()];
+        let color = COLORS[k % COLORS.len()];
         let r = m.r_pde_published;
         let published = (
             r / (1.0 - r) * m.f_max,
             m.f_max / ((1.0 - r) * m.d_published),
         );
-        for ((a, b), style, what) in [
-            ((m.a, m.b), Style::Solid(2), "(A.6)"),
-            (published, Style::Dashed(2), "published R_PDE"),
-        ] {
-            let v_max = b * m.f_max / a;
+        let v_max = |(a, b): (f64, f64)| b * m.f_max / a;
+        let (own, publ) = (v_max((m.a, m.b)), v_max(published));
+        for ((a, b), style) in [((m.a, m.b), Style::Solid(2)), (published, Style::Dashed(2))] {
+            let solid = style == Style::Solid(2);
             let curve = hyperbola(a, b, m.f_max, 200);
+            let vm = v_max((a, b));
             by_vmax.push(Trace {
-                label: format!("{}, {what}", m.name),
-                xy: curve
-                    .iter()
-                    .map(|&(v, f)| (v / v_max, f / m.f_max))
-                    .collect(),
+                label: if solid {
+                    m.name.to_string()
+                } else {
+                    String::new()
+                },
+                xy: curve.iter().map(|&(v, f)| (v / vm, f / m.f_max)).collect(),
                 color,
                 style,
             });
             by_lopt.push(Trace {
-                label: format!(
-                    "{}, {what}: v_max {:.2} l_opt/s",
-                    m.name,
-                    v_max / m.l_ce_opt
-                ),
+                label: if solid {
+                    format!(
+                        "{}: v_max {:.1} | {:.1} l_opt/s",
+                        m.name,
+                        own / m.l_ce_opt,
+                        publ / m.l_ce_opt
+                    )
+                } else {
+                    String::new()
+                },
                 xy: curve
                     .iter()
                     .map(|&(v, f)| (v / m.l_ce_opt, f / m.f_max))
                     .filter(|&(v, _)| v <= LOPT_MAX)
                     .collect(),
                 color,
+                style,
+            });
+        }
+    }
+    for (label, style) in [
+        ("solid: A, B of Table 1 = (A.6)", Style::Solid(2)),
+        ("dashed: published R_PDE, D_PDE", Style::Dashed(2)),
+    ] {
+        for to in [&mut by_vmax, &mut by_lopt] {
+            to.push(Trace {
+                label: label.to_string(),
+                xy: Vec::new(),
+                color: BLACK,
                 style,
             });
         }
@@ -186,7 +214,7 @@ pub fn fig3b_normalized(out: &Path) -> Result<()> {
         },
         Plot {
             title: format!(
-                "F / F_max over v in optimal lengths per second (cut at {LOPT_MAX} l_opt/s)"
+                "F / F_max over v in l_CE,opt/s (cut at {LOPT_MAX}; legend: v_max solid | dashed)"
             ),
             x_label: "shortening velocity -v_CE / l_CE,opt [1/s]".into(),
             y_label: "F_CE / F_max [1]".into(),
@@ -196,11 +224,13 @@ pub fn fig3b_normalized(out: &Path) -> Result<()> {
         },
     ];
     let layout = Layout {
-        title: "Fig. 3b normalized: six Table 1 muscles, Hill's hyperbola (A.5), kappa_v = 0; solid: A, B of Table 1 = (A.6), dashed: published R_PDE, D_PDE".into(),
+        title: "Fig. 3b normalized: six Table 1 muscles, Hill's hyperbola (A.5), kappa_v = 0\n\
+                solid: A, B of Table 1 = (A.6); dashed: published R_PDE and (1 - kappa_v) D_PDE,max; colours as in fig3b_fv_six_muscles"
+            .into(),
         rows: 1,
         cols: 2,
-        panel: (1250, 760),
-        legend_width: 430,
+        panel: (1200, 720),
+        legend_width: 400,
     };
-    figure::write(out, "fig3b_normalized", &layout, &plots)
+    plot::write(out, "fig3b_normalized", &layout, &plots)
 }

@@ -16,10 +16,10 @@
 //!
 //! The FMU's default parameters (Table 2 of the paper, Haeufle 2014).
 
-use crate::figure::{self, Layout, Plot, Style, Trace, TAB10};
 use crate::master::experiment::{Algorithm, Experiment};
 use crate::master::{Loaded, Prepared, Value};
 use crate::output::{write_atomic, Csv};
+use crate::plot::{self, Layout, Plot, Style, Trace, TAB10};
 use anyhow::{anyhow, Result};
 use hill_physics::muscle::MuscleParams;
 use std::collections::BTreeMap;
@@ -180,7 +180,7 @@ pub fn run(fmu_dir: &Path, out: &Path) -> Result<()> {
         panel: (1000, 620),
         legend_width: 250,
     };
-    figure::write(out, "muscle_characteristics", &layout, &plots)
+    plot::write(out, "muscle_characteristics", &layout, &plots)
 }
 
 /// The four panels of the figure.
