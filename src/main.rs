@@ -88,7 +88,8 @@ enum Cmd {
     /// E6 with theory: the linear verdict of every cell of the two E6 gain maps
     /// (`e6_linear_<actuator>.csv`) and, per map, plane and perturbation, the cells where the
     /// simulated maps (`<results>/e6_gains_<actuator>.csv`) and the linear chart agree
-    /// (`e6_agreement.csv`, `e6_agreement.md`).
+    /// (`e6_agreement.csv`, `e6_agreement.md`); and the linear chart of the arm map
+    /// (`e6_linear_arm.csv`).
     E6Theory {
         /// Folder of the E6 results (read and written).
         #[arg(long, default_value = "results/e6")]
@@ -313,6 +314,7 @@ fn main() -> Result<()> {
                 "{}",
                 hill_cosim::stability::e6maps::run(Path::new("."), &results, &opt)?
             );
+            hill_cosim::stability::e6arm::run(Path::new("."), &results, &opt)?;
         }
         Cmd::Run {
             file,

@@ -86,11 +86,59 @@ impl Cell {
     }
 }
 
-fn number(v: Option<&Value>) -> Option<f64> {
+/// The pendulum (r_moment, l_MTC0) and the controller without gains (delay, u0, stim_gain,
+/// anti-windup; PID mode) of an E6 experiment's start values (`path` names it in errors).
+pub fn base_of(
+    path: &Path,
+    e: &crate::master::experiment::Experiment,
+) -> Result<(PendulumParams, DelayPidParams)> {
+    let sv = |k: &str| -> Result<f64> {
+        number(e.start_values.get(k))
+            .ok_or_else(|| anyhow!("{}: no start value {k}", path.display()))
+    };
+    let pendulum = PendulumParams {
+        r_moment: sv("pendulum.r_moment")?,
+        l_mtc0: sv("pendulum.l_MTC0")?,
+        ..PendulumParams::default()
+    };
+    let base = DelayPidParams {
+        delay: sv("ctrl.delay")?,
+        controller: ControllerMode::Pid,
+        kp: 0.0,
+        ki: 0.0,
+        kd: 0.0,
+        u0: sv("ctrl.u0")?,
+        stim_gain: sv("ctrl.stim_gain")?,
+        anti_windup: match sv("ctrl.anti_windup")? as i64 {
+            0 => AntiWindup::Off,
+            2 => AntiWindup::Torque,
+            _ => AntiWindup::Stimulation,
+        },
+        ..DelayPidParams::default()
+    };
+    Ok((pendulum, base))
+}
+
+/// The number of a JSON value, if it is one.
+pub fn number(v: Option<&Value>) -> Option<f64> {
     match v {
         Some(Value::Number(x)) => Some(*x),
         _ => None,
     }
+}
+
+/// The values of the swept variable `k` of an experiment (`path` names it in errors).
+pub fn sweep_of(
+    path: &Path,
+    e: &crate::master::experiment::Experiment,
+    k: &str,
+) -> Result<Vec<f64>> {
+    e.sweep
+        .get(k)
+        .ok_or_else(|| anyhow!("{}: no sweep of {k}", path.display()))?
+        .iter()
+        .map(|v| number(Some(v)).ok_or_else(|| anyhow!("{k}: not a number")))
+        .collect()
 }
 
 impl Setup {
@@ -98,30 +146,7 @@ impl Setup {
     pub fn from_file(path: &Path) -> Result<Self> {
         let l = Loaded::from_file(path)?;
         let e = &l.exp;
-        let sv = |k: &str| -> Result<f64> {
-            number(e.start_values.get(k))
-                .ok_or_else(|| anyhow!("{}: no start value {k}", path.display()))
-        };
-        let pendulum = PendulumParams {
-            r_moment: sv("pendulum.r_moment")?,
-            l_mtc0: sv("pendulum.l_MTC0")?,
-            ..PendulumParams::default()
-        };
-        let base = DelayPidParams {
-            delay: sv("ctrl.delay")?,
-            controller: ControllerMode::Pid,
-            kp: 0.0,
-            ki: 0.0,
-            kd: 0.0,
-            u0: sv("ctrl.u0")?,
-            stim_gain: sv("ctrl.stim_gain")?,
-            anti_windup: match sv("ctrl.anti_windup")? as i64 {
-                0 => AntiWindup::Off,
-                2 => AntiWindup::Torque,
-                _ => AntiWindup::Stimulation,
-            },
-            ..DelayPidParams::default()
-        };
+        let (pendulum, base) = base_of(path, e)?;
         let mut planes: Vec<(String, f64)> = Vec::new();
         for c in &e.cases {
             let name = c.name.split(" | ").next().unwrap_or_default().to_string();
@@ -130,14 +155,7 @@ impl Setup {
                 planes.push((name, ki));
             }
         }
-        let grid = |k: &str| -> Result<Vec<f64>> {
-            e.sweep
-                .get(k)
-                .ok_or_else(|| anyhow!("{}: no sweep of {k}", path.display()))?
-                .iter()
-                .map(|v| number(Some(v)).ok_or_else(|| anyhow!("{k}: not a number")))
-                .collect()
-        };
+        let grid = |k: &str| sweep_of(path, e, k);
         Ok(Self {
             muscles: e.fmus.contains_key("flexor"),
             pendulum,
