@@ -178,81 +178,6 @@ def outcome(row):
 
 
 UPRIGHT = ("settled", "growing")
-PEAK_NORM = (0.05, 30.0)  # deg, log colour scale of the peak |beta| (30 deg: the topple angle)
-
-
-def half_cell(v) -> float:
-    """Half the spacing of a sorted grid axis, for the image extent; 0.5 on an axis of one value
-    (a partial map of one row or column)."""
-    return (v[1] - v[0]) / 2 if len(v) > 1 else 0.5
-
-
-def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
-    """grid[(x, y)] = (status, t_end, peak). Colour: peak |beta| (deg, log) of the settled cells
-    (viridis) and of the growing ones (orange-red, marked x), grey where toppled, black where failed.
-    `linear`: {name: (Z, style)} with Z[i, j] the rightmost real part at (xs[j], ys[i]); its zero
-    contour (the linear stability boundary) is drawn over the cells."""
-    import matplotlib.colors as mcolors
-    import numpy as np
-    if not xs or not ys:
-        ax.set_title(f"{title} (no results yet)", fontsize=9)
-        return None
-    S = np.full((len(ys), len(xs)), np.nan)
-    G = np.full((len(ys), len(xs)), np.nan)
-    T = np.zeros((len(ys), len(xs)))
-    for i, y in enumerate(ys):
-        for j, x in enumerate(xs):
-            st, t, p = grid.get((x, y), ("missing", 0, 0))
-            if st == "settled":
-                S[i, j] = max(math.degrees(p), PEAK_NORM[0])
-            elif st == "growing":
-                G[i, j] = max(math.degrees(p), PEAK_NORM[0])
-            T[i, j] = {"settled": 0, "growing": 0, "toppled": 1, "failed": 2}.get(st, 3)
-    dx, dy = half_cell(xs), half_cell(ys)
-    ext = [xs[0] - dx, xs[-1] + dx, ys[0] - dy, ys[-1] + dy]
-    cat = mcolors.ListedColormap(["white", "0.6", "black", "white"])
-    ax.imshow(T, origin="lower", extent=ext, aspect="auto", cmap=cat, vmin=-0.5, vmax=3.5, interpolation="nearest")
-    norm = mcolors.LogNorm(*PEAK_NORM)
-    im_s = ax.imshow(S, origin="lower", extent=ext, aspect="auto", cmap="viridis", norm=norm, interpolation="nearest")
-    im_g = ax.imshow(G, origin="lower", extent=ext, aspect="auto", cmap="OrRd", norm=norm, interpolation="nearest")
-    gi, gj = np.nonzero(~np.isnan(G))
-    if len(gi):  # hatch the growing cells, so they read as such also in greyscale
-        ax.scatter([xs[j] for j in gj], [ys[i] for i in gi], marker="x", s=4, c="k", linewidths=0.4)
-    for name, (Z, style) in (linear or {}).items():
-        if np.nanmin(Z) < 0 < np.nanmax(Z):
-            ax.contour(xs, ys, Z, levels=[0.0], colors="k", linewidths=style.get("lw", 1.6),
-                       linestyles=style.get("ls", "solid"))
-    for (x, y, label) in marks:
-        ax.plot([x], [y], marker="*", ms=13, mec="white", mfc="tab:red", ls="")
-        ax.annotate(label, (x, y), xytext=(4, 4), textcoords="offset points", color="tab:red", fontsize=7)
-    ax.set_title(title, fontsize=9)
-    ax.set_xlabel(xlabel, fontsize=8)
-    ax.set_ylabel(ylabel, fontsize=8)
-    ax.tick_params(labelsize=7)
-    return im_s, im_g
-
-
-def legend_and_bars(fig, axes, ims, linear_names=()):
-    """The two colour bars (settled / growing peak |beta|) and a legend of the categories and the
-    linear boundaries, outside the panels."""
-    import matplotlib.lines as mlines
-    import matplotlib.patches as mpatches
-    if ims is None:
-        return
-    im_s, im_g = ims
-    fig.colorbar(im_s, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], settled")
-    fig.colorbar(im_g, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], growing (x)")
-    handles = [mpatches.Patch(color="0.6", label="toppled (|theta| = 30 deg before 20 s)"),
-               mpatches.Patch(color="black", label="failed"),
-               mpatches.Patch(facecolor=im_g.cmap(0.6), label="growing: upright at 20 s, not decaying (x)")]
-    styles = {"linear": ("solid", "linear stability boundary (Re s = 0)"),
-              "concentric": ("dashed", "boundary, both muscles concentric"),
-              "eccentric": ("dotted", "boundary, both muscles eccentric")}
-    for n in linear_names:
-        ls, lab = styles[n]
-        handles.append(mlines.Line2D([], [], color="k", ls=ls, label=lab))
-    handles.append(mlines.Line2D([], [], color="tab:red", marker="*", ls="", label="paper's gains / E5 calibration"))
-    fig.legend(handles=handles, loc="outside lower center", ncol=min(len(handles), 4), fontsize=8, frameon=False)
 
 
 def linear_grids(out, act, plane, xs, ys):
@@ -281,6 +206,25 @@ def linear_grids(out, act, plane, xs, ys):
     return {n: (Z[n], cols[n][1]) for n in cols}
 
 
+def linear_arm(out, mode, xs, ys):
+    """{"linear": (Z, style)} from e6_linear_arm.csv (columns mode, r_moment, u0, abscissa_per_s:
+    the worst-branch rightmost root of the muscle loop at each (r, u0), l_MTC0 fixed) for one
+    controller; {} when the file is missing."""
+    import csv as _csv
+    import numpy as np
+    f = out / "e6_linear_arm.csv"
+    if not f.exists():
+        return {}
+    Z = np.full((len(ys), len(xs)), np.nan)
+    xi = {x: j for j, x in enumerate(xs)}
+    yi = {y: i for i, y in enumerate(ys)}
+    for r in _csv.DictReader(open(f)):
+        j, i = xi.get(float(r["r_moment"])), yi.get(float(r["u0"]))
+        if r["mode"] == mode and i is not None and j is not None:
+            Z[i, j] = float(r["abscissa_per_s"])
+    return {"linear": (Z, {"lw": 1.8})}
+
+
 def grid_of(rows, case, xvar, yvar):
     g = {}
     for r in rows.values():
@@ -291,15 +235,11 @@ def grid_of(rows, case, xvar, yvar):
     return xs, ys, g
 
 
-def save(fig, out, stem):
-    for ext in ("png", "svg"):
-        fig.savefig(out / f"{stem}.{ext}", dpi=130, bbox_inches="tight")
-
-
 def cmd_maps(a):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from e6_draw import heat, legend, save, suptitle
     out = pathlib.Path(a.results)
     exp = {n: json.loads((EXP / f"{n}.json").read_text()) for n in FILES}
     sv = exp["e6_gains_muscles"]["start_values"]
@@ -321,17 +261,21 @@ def cmd_maps(a):
                        capture_output=True)
     arm = load(out, "e6_arm_cocontraction")
     if arm:
-        fig, axes = plt.subplots(3, 3, figsize=(15, 12), constrained_layout=True)
-        region, ims = {}, None
+        fig, axes = plt.subplots(3, 3, figsize=(16, 13.5), constrained_layout=True)
+        region = {}
         for i, (_, m) in enumerate(MODES):
             for j, (_, p) in enumerate(PERTS):
                 xs, ys, g = grid_of(arm, f"{m} | {p}", "pendulum.r_moment", "ctrl.u0")
-                ims = heat(axes[i][j], xs, ys, g, f"muscles, {m}{'' if m == 'none' else ' (paper gains)'} / {p}", "moment arm r [m]",
-                           "co-contraction u0 [1]", [(0.08, 0.06, "E5")]) or ims
+                lin = linear_arm(out, m, xs, ys)
+                heat(axes[i][j], xs, ys, g, f"{m}{'' if m == 'none' else ' (paper gains)'}, {p}", "moment arm r [m]",
+                     "co-contraction u0 [1]", [(sv["pendulum.r_moment"], sv["ctrl.u0"], "E5")], lin)
                 region[(m, p)] = g
-        fig.suptitle(f"E6: moment arm x co-contraction, muscle pair, delay {sv['ctrl.delay']:g} s, "
-                     f"stim_gain {sv['ctrl.stim_gain']:.4f}, l_MTC0 {sv['pendulum.l_MTC0']:.4f} m", fontsize=11)
-        legend_and_bars(fig, axes, ims)
+        suptitle(fig, f"E6: moment arm x co-contraction of the muscle pair; rows: controller, columns: perturbation\n"
+                      f"l_MTC0 fixed at the E5 calibration's {sv['pendulum.l_MTC0']:.4f} m for every (r, u0) "
+                      f"(the calibration grid sets its own), stim_gain {sv['ctrl.stim_gain']:.4f}, delay "
+                      f"{sv['ctrl.delay']:g} s")
+        legend(fig, linear_names=("linear",) if (out / "e6_linear_arm.csv").exists() else (),
+               star="E5 calibration")
         save(fig, out, "e6_arm_cocontraction")
         plt.close(fig)
         # Claim 3: without feedback the muscle-driven pendulum does not topple (all perturbations).
@@ -356,21 +300,22 @@ def cmd_maps(a):
     for act, rows in gains.items():
         if not rows:
             continue
-        fig, axes = plt.subplots(2, 3, figsize=(16, 9.5), constrained_layout=True)
+        fig, axes = plt.subplots(2, 3, figsize=(16, 10.5), constrained_layout=True)
         kp, ki, kd = PAPER[act]
         xu, yu = ("N m/rad", "N m s/rad") if act == "torque" else ("1/rad", "s/rad")
-        ims, names = None, ()
+        names = ()
         for i, plane in enumerate(("PD", "PID")):
             for j, (_, p) in enumerate(PERTS):
                 xs, ys, g = grid_of(rows, f"{plane} | {p}", "ctrl.Kp", "ctrl.Kd")
                 marks = [(kp, 0.0, "P (paper)")] if plane == "PD" else [(kp, kd, "PID (paper)")]
                 lin = linear_grids(out, act, plane, xs, ys)
                 names = tuple(lin) or names
-                ims = heat(axes[i][j], xs, ys, g, f"{act}, {plane} (Ki = {0 if plane == 'PD' else ki:g}) / {p}",
-                           f"Kp [{xu}]", f"Kd [{yu}]", marks, lin) or ims
-        what = f"torque generator, delay {sv['ctrl.delay']:g} s" if act == "torque" else f"muscle pair ({calib})"
-        fig.suptitle(f"E6: Kp x Kd, {what}, 20 s runs", fontsize=11)
-        legend_and_bars(fig, axes, ims, names)
+                heat(axes[i][j], xs, ys, g, f"{plane} (Ki = {0 if plane == 'PD' else ki:g}), {p}",
+                     f"Kp [{xu}]", f"Kd [{yu}]", marks, lin)
+        what = (f"torque generator, delay {sv['ctrl.delay']:g} s" if act == "torque"
+                else f"muscle pair\n{calib}")
+        suptitle(fig, f"E6: Kp x Kd of the {what}; rows: PD / PID plane, columns: perturbation")
+        legend(fig, linear_names=names)
         save(fig, out, f"e6_gains_{act}")
         plt.close(fig)
     if (out / "e6_agreement.md").exists():
@@ -384,6 +329,7 @@ def cmd_maps(a):
 def claims_4_5(out, gains, plt):
     """Compare the actuators cell by cell at equivalent gains (muscle gain x 500 = torque gain)."""
     import numpy as np
+    from e6_draw import FONT, half_cell, save, style
     md = []
     idx = {}
     for act, rows in gains.items():
@@ -392,13 +338,13 @@ def claims_4_5(out, gains, plt):
             scale = 1.0 if act == "torque" else 500.0
             key = (plane, p, round(float(r["ctrl.Kp"]) * scale, 6), round(float(r["ctrl.Kd"]) * scale, 6))
             idx.setdefault(key, {})[act] = outcome(r)
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.6), constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(14, 6), constrained_layout=True)
     for ax, plane in zip(axes, ("PD", "PID")):
         keys = sorted({(k[2], k[3]) for k in idx if k[0] == plane})
         kps = sorted({k[0] for k in keys})
         kds = sorted({k[1] for k in keys})
         if not keys:
-            ax.set_title(f"{plane}: no cell has both actuators yet", fontsize=8)
+            ax.set_title(f"{plane}: no cell has both actuators yet", fontsize=FONT["panel"])
             continue
         Z = np.full((len(kds), len(kps)), np.nan)
         for (x, y) in keys:
@@ -414,15 +360,16 @@ def claims_4_5(out, gains, plt):
                   cmap=mcolors.ListedColormap(["tab:blue", "0.85", "tab:orange"]), vmin=-0.5, vmax=2.5, interpolation="nearest")
         if plane == "PD":
             ax.plot([500], [0], "k*", ms=12)
-            ax.annotate("P (paper)", (500, 0), xytext=(4, 6), textcoords="offset points", fontsize=8)
+            ax.annotate("P (paper)", (500, 0), xytext=(4, 6), textcoords="offset points", fontsize=FONT["note"])
         else:
             ax.plot([500], [500], "k*", ms=12)
-            ax.annotate("torque PID (paper)", (500, 500), xytext=(4, 6), textcoords="offset points", fontsize=8)
+            ax.annotate("torque PID (paper)", (500, 500), xytext=(4, 6), textcoords="offset points",
+                        fontsize=FONT["note"])
             ax.plot([500], [150], "kP", ms=9)
-            ax.annotate("muscle PID (paper)", (500, 150), xytext=(4, -12), textcoords="offset points", fontsize=8)
-        ax.set_title(f"{plane}: orange muscles better, blue torque better (all 3 perturbations), grey mixed", fontsize=8)
-        ax.set_xlabel("Kp, torque-equivalent [N m/rad] (muscle Kp x 500)", fontsize=8)
-        ax.set_ylabel("Kd, torque-equivalent [N m s/rad]", fontsize=8)
+            ax.annotate("muscle PID (paper)", (500, 150), xytext=(4, -14), textcoords="offset points",
+                        fontsize=FONT["note"])
+        style(ax, f"{plane}: orange muscles better, blue torque better\n(all 3 perturbations), grey mixed",
+              "Kp, torque-equivalent [N m/rad] (muscle Kp x 500)", "Kd, torque-equivalent [N m s/rad]")
         def bbox(code):
             ii, jj = np.nonzero(Z == code)
             keep = (ii > 0) | (jj > 0)  # Kp = Kd = 0: the torque generator idles on its unstable equilibrium
