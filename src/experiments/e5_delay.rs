@@ -493,6 +493,7 @@ fn censored(rows: &[Row], frac: &mut Vec<Trace>, paper: &mut Vec<Trace>) {
         .iter()
         .map(|r| r.delay)
         .fold(f64::NEG_INFINITY, f64::max);
+    let d = (last * 1e3).round() / 1e3;
     let mut edge = Vec::new();
     let mut clipped = Vec::new();
     for (li, _) in LOOPS.iter().enumerate() {
@@ -521,7 +522,7 @@ fn censored(rows: &[Row], frac: &mut Vec<Trace>, paper: &mut Vec<Trace>) {
         (
             frac,
             edge,
-            format!("stable at {last} s: largest stable delay >= {last} s"),
+            format!("stable at {d} s: largest stable delay >= {d} s"),
         ),
         (paper, clipped, "|Re s| > 2 1/s, drawn at +-2".to_string()),
     ] {

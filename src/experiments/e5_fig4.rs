@@ -106,7 +106,7 @@ fn curve(label: String, xy: &[(f64, f64)], color: RGBColor, env: bool, dashed: b
         });
     }
     out.push(Trace {
-        label: format!("{label}, envelope"),
+        label,
         xy: up,
         color,
         style,
@@ -170,7 +170,7 @@ fn beta_panel(
         let l = &r.long;
         let b = xy(&l.t, &l.beta, deg);
         let label = if a == Actuator::Torque && mode == "none" {
-            format!("{}: exactly upright", name(a))
+            format!("{}: exactly upright, theta = 0", name(a))
         } else {
             format!("{}: {}", name(a), outcome(l.toppled_at, &b))
         };
@@ -232,7 +232,7 @@ fn zoom_panel(results: &[CaseResult], mode: &str, t0: f64) -> Plot {
         let state = match l.toppled_at {
             Some(t) if t < t0 => format!("toppled at {t:.1} s, before"),
             Some(t) if t <= t0 + ZOOM => format!("toppled at {t:.1} s"),
-            _ if a == Actuator::Torque && mode == "none" => "exactly upright".into(),
+            _ if a == Actuator::Torque && mode == "none" => "exactly upright, theta = 0".into(),
             _ => {
                 let peak = b.iter().fold(0.0_f64, |m, p| m.max(p.1.abs()));
                 format!("peak {peak:.2} deg here")

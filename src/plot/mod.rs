@@ -160,7 +160,8 @@ pub fn thin(xy: &[(f64, f64)], every: usize) -> Vec<(f64, f64)> {
 
 /// The upper and lower envelope of `xy` (x ascending) over consecutive windows of length
 /// `window` in x starting at the first x: per window its largest and smallest y at the window's
-/// middle (the last, partial window at the middle of its points). For a trace forced at period
+/// middle (the last window at the middle of its points, left out when it spans less than half a
+/// window). For a trace forced at period
 /// `window` the envelope shows the sway's amplitude over the run.
 pub fn envelope(xy: &[(f64, f64)], window: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
     let (mut up, mut lo) = (Vec::new(), Vec::new());
@@ -178,14 +179,20 @@ pub fn envelope(xy: &[(f64, f64)], window: f64) -> (Vec<(f64, f64)>, Vec<(f64, f
         let (hi, low) = w.iter().fold((f64::NEG_INFINITY, f64::INFINITY), |a, p| {
             (a.0.max(p.1), a.1.min(p.1))
         });
-        let mid = if end < xy.len() || x0 + (n + 1.0) * window <= w[w.len() - 1].0 {
-            x0 + (n + 0.5) * window
-        } else {
+        let last = end == xy.len();
+        let span = w[w.len() - 1].0 - w[0].0;
+        k = end;
+        if last && span < 0.5 * window - 1e-9 {
+            // A last window shorter than half a window (e.g. the run's final sample alone).
+            break;
+        }
+        let mid = if last {
             0.5 * (w[0].0 + w[w.len() - 1].0)
+        } else {
+            x0 + (n + 0.5) * window
         };
         up.push((mid, hi));
         lo.push((mid, low));
-        k = end;
     }
     (up, lo)
 }
@@ -222,7 +229,8 @@ mod tests {
     #[test]
     fn envelope_of_a_sine_is_its_amplitude() {
         // 2 sin(2 pi t) sampled at 1 ms for 5.5 s: each full 1-s window holds the peaks +-2 (at
-        // t = n + 0.25 and n + 0.75); the half window 5-5.5 s holds +2 at 5.25 and 0 at its ends.
+        // t = n + 0.25 and n + 0.75); the half window 5-5.5 s holds +2 at 5.25 and 0 at its ends;
+        // a run to 5.0 s ends with a window of one sample, left out.
         let xy: Vec<_> = (0..=5500)
             .map(|k| {
                 let t = k as f64 * 1e-3;
@@ -240,6 +248,7 @@ mod tests {
         }
         assert!((up[5].0 - 5.25).abs() < 1e-12 && (up[5].1 - 2.0).abs() < 1e-9);
         assert!(lo[5].1.abs() < 1e-9, "{:?}", lo[5]);
+        assert_eq!(envelope(&xy[..=5000], 1.0).0.len(), 5);
     }
 
     #[test]
