@@ -146,6 +146,9 @@ pub fn extent<'a>(lines: impl IntoIterator<Item = &'a [(f64, f64)]>) -> ((f64, f
     (x, y)
 }
 
+/// The (x, y) points of a trace.
+pub type Points = Vec<(f64, f64)>;
+
 /// Every `every`-th point of `xy`, and always the last one (a trace keeps its end).
 pub fn thin(xy: &[(f64, f64)], every: usize) -> Vec<(f64, f64)> {
     let every = every.max(1);
@@ -163,7 +166,7 @@ pub fn thin(xy: &[(f64, f64)], every: usize) -> Vec<(f64, f64)> {
 /// middle (the last window at the middle of its points, left out when it spans less than half a
 /// window). For a trace forced at period
 /// `window` the envelope shows the sway's amplitude over the run.
-pub fn envelope(xy: &[(f64, f64)], window: f64) -> (Vec<(f64, f64)>, Vec<(f64, f64)>) {
+pub fn envelope(xy: &[(f64, f64)], window: f64) -> (Points, Points) {
     let (mut up, mut lo) = (Vec::new(), Vec::new());
     let Some(&(x0, _)) = xy.first() else {
         return (up, lo);
