@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The C-ABI tests against the win64 binaries of the packaged FMUs (target/fmu), under Wine:
 # tests/conformance_matrix.rs, tests/me_conformance.rs (Model Exchange), tests/fmi3_me.rs (FMI 3.0 Model
-# Exchange, the binaries/x86_64-windows DLLs of target/fmu/fmi3), tests/fuzz_c_api.rs (its short run: 20,000 calls per FMU, or
+# Exchange, the binaries/x86_64-windows DLLs of target/fmu/fmi3), tests/fmi3_api.rs (FMI 3.0 co-simulation, the same
+# DLLs), tests/fuzz_c_api.rs (its short run: 20,000 calls per FMU, or
 # HILL_FUZZ_CALLS) and tests/platform_runs.rs (the win64 runs compared with the linux64 ones, which the Linux
 # `cargo test --test platform_runs` writes first), built for x86_64-pc-windows-gnu as the
 # `capi_tests` crate (tests/capi/Cargo.toml).
@@ -27,6 +28,6 @@ cargo test --release --quiet --test platform_runs
 win=(--release -p capi_tests --features win64 --target x86_64-pc-windows-gnu)
 # The Windows-only code of the tests (cfg(windows)), which the Linux clippy run does not see.
 cargo clippy "${win[@]}" --all-targets --quiet -- -D warnings
-cargo test "${win[@]}" --test conformance_matrix --test fuzz_c_api --test me_conformance --test fmi3_me
+cargo test "${win[@]}" --test conformance_matrix --test fuzz_c_api --test me_conformance --test fmi3_me --test fmi3_api
 # With the report of which outputs differ from linux64 and by how much.
 cargo test "${win[@]}" --test platform_runs -- --nocapture

@@ -1,12 +1,13 @@
 //! Call-order conformance: every FMI 2.0 co-simulation function called in every state of the
 //! state machine, for every packaged FMU, through the C ABI (tests/capi).
 //!
-//! The EXPECTED matrix below is written out by hand from the FMI 2.0.x standard, section 4.2.4
-//! ("State Machine of Calling Sequence from Master to Slave"), the table of which function may be
-//! called in which state. It is not derived from fmi_export's masks. Each call is made with valid
-//! arguments on a fresh instance driven into the state; afterwards the state the instance is in is
-//! determined from the outside (see [`probe`]) and compared with the state the standard's state
-//! machine gives.
+//! The matrix is that of the runner of tests/common/callorder, with its FMI 2.0 co-simulation
+//! table (tests/common/callorder/fmi2_cs.rs, written out by hand from the FMI 2.0.x standard,
+//! section 4.2.4, "State Machine of Calling Sequence from Master to Slave"; not derived from
+//! fmi_export's masks; docs/conformance-tests.md). Each call is made with valid arguments on a
+//! fresh instance driven into the state ([`reach`], [`call`]); afterwards the state the instance
+//! is in is determined from the outside (see [`probe`]) and compared with the state the
+//! standard's state machine gives.
 //!
 //! - `-` (not allowed): the call must return fmi2Error, log "Illegal call sequence" and leave the
 //!   state as it was (README "FMI behaviour": an illegal call does not change the state).
@@ -38,79 +39,15 @@
 //! reached by a bad set (NaN into a Real input).
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+#[path = "common/callorder/mod.rs"]
+mod callorder;
 mod capi;
 
+use callorder::fmi2_cs::{St, St::*, TABLE};
+use callorder::{Expect, Harness};
 use capi::*;
 use fmi_export::ffi::*;
 use std::ptr::{null, null_mut};
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum St {
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-}
-use St::*;
-
-const STATES: [St; 6] = [
-    Instantiated,
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    Terminated,
-    Error,
-];
-
-/// FMI 2.0.x section 4.2.4, co-simulation: which function may be called in which state.
-/// Columns: instantiated, initializationMode, stepComplete, stepFailed, terminated, error.
-/// (fmi2GetTypesPlatform and fmi2GetVersion are allowed everywhere, also without an instance;
-/// fmi2Instantiate only in "start": both tested separately.)
-/// Footnotes of the table:
-///  1: for a variable with variability != constant that has initial = exact or approx;
-///  2: for a variable with causality = output, or continuous-time states or state derivatives;
-///  3: for a variable with variability != constant that has initial = exact, or causality = input;
-///  6: for a variable with causality = parameter and variability = tunable, or causality = input;
-///  7: always, but retrieved values are usable for debugging only;
-///  8: always, but if status is other than fmi2Terminated, retrieved values are usable for
-///     debugging only.
-#[rustfmt::skip]
-const TABLE: &[(&str, [&str; 6])] = &[
-    //                                 inst  init  cmpl  fail  term  err
-    ("fmi2SetDebugLogging",          ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2FreeInstance",             ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2SetupExperiment",          ["x", "-", "-", "-", "-", "-"]),
-    ("fmi2EnterInitializationMode",  ["x", "-", "-", "-", "-", "-"]),
-    ("fmi2ExitInitializationMode",   ["-", "x", "-", "-", "-", "-"]),
-    ("fmi2Terminate",                ["-", "-", "x", "x", "-", "-"]),
-    ("fmi2Reset",                    ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2GetReal",                  ["-", "2", "x", "8", "x", "7"]),
-    ("fmi2GetInteger",               ["-", "2", "x", "8", "x", "7"]),
-    ("fmi2GetBoolean",               ["-", "2", "x", "8", "x", "7"]),
-    ("fmi2GetString",                ["-", "2", "x", "8", "x", "7"]),
-    ("fmi2SetReal",                  ["1", "3", "6", "-", "-", "-"]),
-    ("fmi2SetInteger",               ["1", "3", "6", "-", "-", "-"]),
-    ("fmi2SetBoolean",               ["1", "3", "6", "-", "-", "-"]),
-    ("fmi2SetString",                ["1", "3", "6", "-", "-", "-"]),
-    ("fmi2GetFMUstate",              ["x", "x", "x", "8", "x", "7"]),
-    ("fmi2SetFMUstate",              ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2FreeFMUstate",             ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2SerializedFMUstateSize",   ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2SerializeFMUstate",        ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2DeSerializeFMUstate",      ["x", "x", "x", "x", "x", "x"]),
-    ("fmi2GetDirectionalDerivative", ["-", "x", "x", "8", "x", "7"]),
-    ("fmi2SetRealInputDerivatives",  ["x", "x", "x", "-", "-", "-"]),
-    ("fmi2GetRealOutputDerivatives", ["-", "-", "x", "8", "x", "7"]),
-    ("fmi2DoStep",                   ["-", "-", "x", "-", "-", "-"]),
-    ("fmi2CancelStep",               ["-", "-", "-", "-", "-", "-"]),
-    ("fmi2GetStatus",                ["-", "-", "x", "x", "x", "-"]),
-    ("fmi2GetRealStatus",            ["-", "-", "x", "x", "x", "-"]),
-    ("fmi2GetIntegerStatus",         ["-", "-", "x", "x", "x", "-"]),
-    ("fmi2GetBooleanStatus",         ["-", "-", "x", "x", "x", "-"]),
-    ("fmi2GetStringStatus",          ["-", "-", "x", "x", "x", "-"]),
-];
 
 /// Footnotes 1, 3, 6 for one variable.
 fn set_allowed(st: St, v: &Var) -> bool {
@@ -131,33 +68,8 @@ fn get_allowed(st: St, v: &Var) -> bool {
     st != InitializationMode || v.causality == "output"
 }
 
-/// What the layer does instead of the standard's table, where it deliberately differs.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Expect {
-    /// Allowed: succeeds (fmi2OK or fmi2Warning; `discard_ok`: fmi2Discard too) and leads to `next`.
-    Ok { next: Option<St>, discard_ok: bool },
-    /// Not allowed: fmi2Error + "Illegal call sequence", state unchanged.
-    Illegal,
-    /// Refused as a bad value / unsupported: fmi2Error with a message containing the text, then
-    /// the error state.
-    Refused(&'static str),
-}
-
-/// The standard's next state after an allowed call in `st`.
-fn next_state(func: &str, st: St) -> Option<St> {
-    match func {
-        "fmi2FreeInstance" => None,
-        "fmi2SetupExperiment" => Some(Instantiated),
-        "fmi2EnterInitializationMode" => Some(InitializationMode),
-        "fmi2ExitInitializationMode" => Some(StepComplete),
-        "fmi2Terminate" => Some(Terminated),
-        "fmi2Reset" => Some(Instantiated),
-        _ => Some(st),
-    }
-}
-
 /// The expectation for one cell, with the layer's documented choices applied.
-fn expect(func: &str, cell: &str, st: St, var: Option<&Var>) -> Expect {
+fn expect(func: &str, cell: &str, st: St, var: Option<&'static Var>) -> Expect<St> {
     let unsupported = matches!(
         func,
         "fmi2GetDirectionalDerivative"
@@ -177,7 +89,7 @@ fn expect(func: &str, cell: &str, st: St, var: Option<&Var>) -> Expect {
                 // Lenient (README): inputs may be set before initialization.
                 true
             } else {
-                return Expect::Refused("");
+                return Expect::Refused(&v.name);
             }
         }
         ("2", Some(v)) => {
@@ -193,7 +105,7 @@ fn expect(func: &str, cell: &str, st: St, var: Option<&Var>) -> Expect {
         Expect::Refused("not supported")
     } else {
         Expect::Ok {
-            next: next_state(func, st),
+            next: (TABLE.next)(func, st),
             discard_ok,
         }
     }
@@ -265,18 +177,16 @@ fn reach(fmu: &'static Fmu, st: St) -> Inst {
     inst
 }
 
-fn illegal_logged(msgs: &[Msg]) -> bool {
-    msgs.iter()
-        .any(|m| m.status == fmi2Error && m.text.contains("Illegal call sequence"))
-}
-
 /// Whether a call is legal in the current state, told from the outside: fmi2Error together with
 /// "Illegal call sequence" means illegal.
 fn legal(inst: &Inst, f: impl FnOnce(&Inst) -> fmi2Status) -> bool {
     inst.sink.clear();
     let s = f(inst);
     let msgs = inst.sink.take();
-    !(s == fmi2Error && illegal_logged(&msgs))
+    !(s == fmi2Error
+        && msgs
+            .iter()
+            .any(|m| m.text.contains("Illegal call sequence")))
 }
 
 /// The state an instance is in, from calls whose legality differs between the states (the
@@ -461,157 +371,68 @@ fn classes(fmu: &'static Fmu, func: &str) -> Vec<Option<&'static Var>> {
     out
 }
 
-fn state_col(st: St) -> usize {
-    STATES.iter().position(|&s| s == st).unwrap()
-}
+/// FMI 2.0 co-simulation of one FMU for the runner of tests/common/callorder: the getter and
+/// setter rows are checked with no values and on one variable per causality class.
+struct Cs(&'static Fmu);
 
-/// Run one cell; Err(description) on a mismatch.
-fn check_cell(
-    fmu: &'static Fmu,
-    func: &str,
-    st: St,
-    var: Option<&'static Var>,
-) -> Result<String, String> {
-    let row = TABLE.iter().find(|(f, _)| *f == func).unwrap();
-    let cell = row.1[state_col(st)];
-    // Without values (n = 0) a conditional cell is a plain call-order question.
-    let exp = expect(
-        func,
-        if var.is_none() && cell.chars().all(|c| c.is_ascii_digit()) {
-            "x"
+impl Harness for Cs {
+    type State = St;
+    type Inst = Inst;
+    type Arg = Option<&'static Var>;
+    type Ctx = ();
+
+    fn id(&self) -> &str {
+        &self.0.id
+    }
+    fn table(&self) -> &'static callorder::Table<St> {
+        &TABLE
+    }
+    fn reach(&self, st: St) -> Inst {
+        reach(self.0, st)
+    }
+    fn call(&self, i: &mut Inst, func: &str, var: Self::Arg) -> fmi2Status {
+        call(i, func, var)
+    }
+    fn probe(&self, i: &Inst) -> Option<St> {
+        if i.c.is_null() {
+            None
         } else {
-            cell
-        },
-        st,
-        var,
-    );
-    let mut inst = reach(fmu, st);
-    let status = call(&mut inst, func, var);
-    let msgs = inst.sink.take();
-    let after = if inst.c.is_null() { None } else { probe(&inst) };
-    let label = format!(
-        "{}: {func}{} in {st:?} (table: {cell})",
-        fmu.id,
-        var.map(|v| format!("({})", v.name)).unwrap_or_default()
-    );
-    let fail = |why: String| {
-        Err(format!(
-            "{label}: {why}; status {status}, state after {after:?}, log {msgs:?}"
-        ))
-    };
-    match exp {
-        Expect::Illegal => {
-            if status != fmi2Error || !illegal_logged(&msgs) {
-                return fail("expected fmi2Error with \"Illegal call sequence\"".into());
-            }
-            if after != Some(st) {
-                return fail("an illegal call changed the state".into());
-            }
-            Ok("IL".into())
+            probe(i)
         }
-        Expect::Refused(text) => {
-            let named = match var {
-                Some(v) => msgs
-                    .iter()
-                    .any(|m| m.status == fmi2Error && m.text.contains(&v.name)),
-                None => msgs
-                    .iter()
-                    .any(|m| m.status == fmi2Error && m.text.contains(text)),
-            };
-            if status != fmi2Error || illegal_logged(&msgs) || !named {
-                return fail(format!(
-                    "expected fmi2Error naming {:?}",
-                    var.map(|v| v.name.as_str()).unwrap_or(text)
-                ));
-            }
-            if after != Some(Error) {
-                return fail("expected the error state after a refused value".into());
-            }
-            Ok("rf".into())
-        }
-        Expect::Ok { next, discard_ok } => {
-            let ok =
-                status == fmi2OK || status == fmi2Warning || (discard_ok && status == fmi2Discard);
-            if !ok {
-                return fail("expected success".into());
-            }
-            if after != next {
-                return fail(format!("expected state {next:?} afterwards"));
-            }
-            Ok(if status == fmi2Discard {
-                "ds".into()
-            } else {
-                "ok".into()
-            })
-        }
+    }
+    fn log(&self, i: &Inst) -> Vec<(i32, String)> {
+        i.sink
+            .take()
+            .into_iter()
+            .map(|m| (m.status, m.text))
+            .collect()
+    }
+    fn args(&self, func: &str) -> Vec<Self::Arg> {
+        classes(self.0, func)
+    }
+    fn label(&self, var: Self::Arg) -> String {
+        var.map(|v| format!(" {} ({})", v.name, v.causality))
+            .unwrap_or_default()
+    }
+    fn expect(&self, func: &str, cell: &str, st: St, var: Self::Arg) -> Expect<St> {
+        // Without values (n = 0) a conditional cell is a plain call-order question.
+        let plain = var.is_none() && cell.chars().all(|c| c.is_ascii_digit());
+        expect(func, if plain { "x" } else { cell }, st, var)
     }
 }
 
 #[test]
 fn every_function_in_every_state_follows_the_fmi2_table() {
-    let mut failures = Vec::new();
-    let mut cells = 0;
-    for id in fmus() {
-        let fmu = load(id);
-        let mut report = format!(
-            "{id}\n{:<46}{:>6}{:>6}{:>6}{:>6}{:>6}{:>6}\n",
-            "", "inst", "init", "cmpl", "fail", "term", "err"
-        );
-        for (func, _) in TABLE {
-            for var in classes(fmu, func) {
-                let mut line = format!(
-                    "{:<46}",
-                    format!(
-                        "{func}{}",
-                        var.map(|v| format!(" {} ({})", v.name, v.causality))
-                            .unwrap_or_default()
-                    )
-                );
-                for st in STATES {
-                    cells += 1;
-                    match check_cell(fmu, func, st, var) {
-                        Ok(mark) => line.push_str(&format!("{mark:>6}")),
-                        Err(e) => {
-                            line.push_str(&format!("{:>6}", "FAIL"));
-                            failures.push(e);
-                        }
-                    }
-                }
-                report.push_str(&line);
-                report.push('\n');
-            }
-        }
-        println!("{report}");
-    }
+    let cells = callorder::matrix(fmus().map(|id| Cs(load(id))));
     println!("{cells} cells checked (ok = allowed and succeeded, ds = fmi2Discard allowed, IL = illegal call sequence, rf = refused value)");
-    assert!(
-        failures.is_empty(),
-        "{} of {cells} cells differ from the FMI 2.0 table:\n{}",
-        failures.len(),
-        failures.join("\n")
-    );
 }
 
 #[test]
 fn illegal_calls_leave_every_state_as_it_was_even_repeated() {
     // Every illegal call of the table, one after another on the same instance: the state stays.
     for id in fmus() {
-        let fmu = load(id);
-        for st in STATES {
-            let mut inst = reach(fmu, st);
-            for (func, cells) in TABLE {
-                if cells[state_col(st)] == "-" {
-                    let s = call(&mut inst, func, None);
-                    assert_eq!(s, fmi2Error, "{id}: {func} in {st:?}");
-                    assert!(illegal_logged(&inst.sink.take()), "{id}: {func} in {st:?}");
-                }
-            }
-            assert_eq!(
-                probe(&inst),
-                Some(st),
-                "{id}: state after all illegal calls"
-            );
-        }
+        let calls = callorder::illegal_in_a_row(&Cs(load(id)));
+        println!("{id}: {calls} illegal calls in a row");
     }
 }
 
@@ -773,9 +594,9 @@ fn a_null_instance_is_refused_by_every_function() {
         let mut inst = Inst::new(fmu, "x");
         let real = inst.c;
         inst.c = null_mut();
-        for (func, _) in TABLE {
+        for func in TABLE.functions() {
             let s = call(&mut inst, func, None);
-            if *func != "fmi2FreeInstance" {
+            if func != "fmi2FreeInstance" {
                 assert_eq!(s, fmi2Error, "{id}: {func}(NULL)");
             }
         }

@@ -12,6 +12,12 @@
     non_snake_case
 )]
 
+#[path = "common/callorder/mod.rs"]
+mod callorder;
+mod capi;
+
+use callorder::{ERROR, OK, WARNING};
+use capi::Rng;
 use std::ffi::{c_void, CStr, CString};
 use std::io::Read;
 use std::os::raw::c_char;
@@ -19,10 +25,14 @@ use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
-const OK: i32 = 0;
-const ERROR: i32 = 3;
-
 type Inst = *mut c_void;
+
+/// The FMI 3.0 platform folder and binary extension this test loads (the `capi_tests` crate runs
+/// it under Wine against the Windows binaries).
+#[cfg(windows)]
+const BINARY: (&str, &str) = ("x86_64-windows", "dll");
+#[cfg(not(windows))]
+const BINARY: (&str, &str) = ("x86_64-linux", "so");
 type Logger = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
 
 /// The log of one instance (its instanceEnvironment points to it).
@@ -47,10 +57,12 @@ struct Var {
     vr: u32,
     ty: String,
     causality: String,
+    start: Option<f64>,
 }
 
 /// A loaded FMI 3.0 FMU.
 struct Fmu {
+    id: String,
     lib: &'static libloading::Library,
     token: String,
     vars: Vec<Var>,
@@ -67,7 +79,7 @@ fn tmp_dir(what: &str, id: &str) -> PathBuf {
 }
 
 fn load(id: &str) -> Fmu {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("target/fmu/fmi3/{id}.fmu"));
+    let path = capi::root().join(format!("target/fmu/fmi3/{id}.fmu"));
     assert!(
         path.exists(),
         "{} missing: run `cargo xtask package`",
@@ -80,13 +92,14 @@ fn load(id: &str) -> Fmu {
         .read_to_string(&mut xml)
         .unwrap();
     let mut so = Vec::new();
-    zip.by_name(&format!("binaries/x86_64-linux/{id}.so"))
+    let (platform, ext) = BINARY;
+    zip.by_name(&format!("binaries/{platform}/{id}.{ext}"))
         .unwrap()
         .read_to_end(&mut so)
         .unwrap();
     let dir = tmp_dir("fmi3", id);
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join(format!("{id}.so"));
+    let file = dir.join(format!("{id}.{ext}"));
     std::fs::write(&file, &so).unwrap();
     let lib: &'static libloading::Library = Box::leak(Box::new(
         unsafe { libloading::Library::new(&file) }.unwrap(),
@@ -105,9 +118,11 @@ fn load(id: &str) -> Fmu {
             vr: n.attribute("valueReference").unwrap().parse().unwrap(),
             ty: n.tag_name().name().into(),
             causality: n.attribute("causality").unwrap_or("local").into(),
+            start: n.attribute("start").and_then(|s| s.parse().ok()),
         })
         .collect();
     Fmu {
+        id: id.to_string(),
         lib,
         token,
         vars,
@@ -263,79 +278,24 @@ fn outputs(fmu: &Fmu) -> Vec<u32> {
         .collect()
 }
 
-/// The states of the FMI 3.0 co-simulation state table this FMU reaches, and for each function
-/// tested the states in which the table allows it (an instance made with eventModeUsed = false).
-#[derive(Clone, Copy, PartialEq, Debug)]
-enum S {
-    Instantiated,
-    Init,
-    Step,
-    Terminated,
-}
+/// The FMI 3.0 co-simulation side of the runner of tests/common/callorder.
+#[path = "fmi3_api/callorder.rs"]
+mod cs3;
 
-fn reach(i: &I, s: S) {
-    match s {
-        S::Instantiated => {}
-        S::Init => assert_eq!(i.init(None), OK),
-        S::Step => i.start(),
-        S::Terminated => {
-            i.start();
-            assert_eq!(i.call0("fmi3Terminate"), OK);
-        }
-    }
-    i.msgs();
+/// Every function of the FMI 3.0 co-simulation table (tests/common/callorder/fmi3_cs.rs) in
+/// every state, for every FMU.
+#[test]
+fn call_order_matrix() {
+    let cells = cs3::matrix();
+    println!("call-order cells checked: {cells}");
 }
 
 #[test]
-fn call_order_matrix() {
-    use S::*;
-    // (function, states in which FMI 3.0 allows it) for the no-argument functions.
-    let table: &[(&str, &[S])] = &[
-        ("fmi3ExitInitializationMode", &[Init]),
-        ("fmi3Terminate", &[Step]),
-        ("fmi3EnterStepMode", &[]), // Event Mode only
-        ("fmi3EvaluateDiscreteStates", &[]),
-        ("fmi3EnterContinuousTimeMode", &[]), // Model Exchange
-        ("fmi3Reset", &[Instantiated, Init, Step, Terminated]),
-    ];
-    let mut cells = 0;
+fn illegal_calls_in_a_row_leave_the_state() {
     for id in ids() {
-        let fmu = load(id);
-        for &(func, allowed) in table {
-            for s in [Instantiated, Init, Step, Terminated] {
-                let i = I::new(&fmu);
-                reach(&i, s);
-                let st = i.call0(func);
-                let msg = i.last_msg();
-                cells += 1;
-                if allowed.contains(&s) {
-                    assert_eq!(st, OK, "{id} {func} in {s:?}: {msg}");
-                } else {
-                    assert_eq!(st, ERROR, "{id} {func} in {s:?}");
-                    assert!(
-                        msg.contains(&format!("{func}: Illegal call sequence")),
-                        "{id} {func}: {msg}"
-                    );
-                    // The state is unchanged: what was legal before still is.
-                    if s == Step {
-                        assert_eq!(i.step(0.0, 1e-3).0, OK, "{id}: {:?}", i.msgs());
-                    }
-                }
-            }
-        }
-        // doStep and get/set per state.
-        for s in [Instantiated, Init, Step, Terminated] {
-            let i = I::new(&fmu);
-            reach(&i, s);
-            let out = outputs(&fmu)[0];
-            let (st, _) = i.get(&[out]);
-            assert_eq!(st == OK, s != Instantiated, "{id} get in {s:?}");
-            let (st, _, _) = i.step(0.0, 1e-3);
-            assert_eq!(st == OK, s == Step, "{id} doStep in {s:?}");
-            cells += 2;
-        }
+        let calls = callorder::illegal_in_a_row(&cs3::Cs3::new(id));
+        println!("{id}: {calls} illegal calls in a row");
     }
-    println!("call-order cells checked: {cells}");
 }
 
 #[test]
@@ -571,148 +531,35 @@ fn fmi3_traces_equal_fmi2_traces() {
 #[path = "fmi3_api/fmi2.rs"]
 mod capi2;
 
-/// Random calls of the FMI 3.0 API: any order, any state, random and bad arguments (null
-/// pointers, foreign value references, non-finite and out-of-range values, wrong sizes). Nothing
-/// may crash or return a status outside fmi3OK..fmi3Fatal; an illegal call must say so.
+/// Random calls of the FMI 3.0 co-simulation functions of the table: any order, any state,
+/// random and bad arguments (null pointers, foreign value references, non-finite and
+/// out-of-range values, wrong sizes, FMU states restored; `FMI3_FUZZ_CALLS` calls per FMU, default
+/// 10 000). Nothing may crash or return fmi3Fatal; an illegal call must say so; the state after
+/// each call is the table's.
 #[test]
 fn fuzz() {
-    let calls: u64 = std::env::var("FMI3_FUZZ_CALLS")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(10_000);
-    let mut total = 0u64;
+    let calls = callorder::Fuzz::calls_from_env("FMI3_FUZZ_CALLS", 10_000);
     let mut statuses = [0u64; 5];
     for id in ids() {
-        let fmu = load(id);
-        let mut rng = 0x9e37_79b9_7f4a_7c15u64 ^ u64::from(crc32fast::hash(id.as_bytes()));
-        let mut next = move || {
-            rng ^= rng << 13;
-            rng ^= rng >> 7;
-            rng ^= rng << 17;
-            rng
+        let cfg = callorder::Fuzz {
+            calls,
+            seed: 0x9e37_79b9_7f4a_7c15u64 ^ u64::from(crc32fast::hash(id.as_bytes())),
+            weights: &[
+                ("fmi3DoStep", 6.0),
+                ("fmi3GetFloat64", 2.0),
+                ("fmi3SetFloat64", 2.0),
+                ("fmi3Reset", 0.5),
+            ],
+            fresh: 0.01,
+            // Out of the error state now and then, to get deep into the runs.
+            leave_error: Some(("fmi3Reset", 0.3)),
         };
-        let all: Vec<u32> = fmu.vars.iter().map(|v| v.vr).collect();
-        let mut i = I::new(&fmu);
-        let mut t = 0.0;
-        let mut states: Vec<(*mut c_void, f64)> = Vec::new();
-        let get_s: FState = f!(fmu, "fmi3GetFMUState": FState);
-        let set_s: FSetState = f!(fmu, "fmi3SetFMUState": FSetState);
-        let (getf, setf): (FGetF64, FSetF64) = (
-            f!(fmu, "fmi3GetFloat64": FGetF64),
-            f!(fmu, "fmi3SetFloat64": FSetF64),
-        );
-        type Fgi = unsafe extern "C" fn(Inst, *const u32, usize, *mut i32, usize) -> i32;
-        let geti: Fgi = f!(fmu, "fmi3GetInt32": Fgi);
-        let setb: FSetBool = f!(fmu, "fmi3SetBoolean": FSetBool);
-        for _ in 0..calls {
-            let r = next();
-            let vr = if r % 7 == 0 {
-                (r >> 8) as u32
-            } else {
-                all[(r >> 8) as usize % all.len()]
-            };
-            let n = ((r >> 40) % 3) as usize;
-            let vrs = vec![vr; n];
-            let x = match (r >> 20) % 6 {
-                0 => f64::NAN,
-                1 => f64::INFINITY,
-                2 => -1.0,
-                3 => 1e9,
-                _ => ((r >> 24) % 1000) as f64 / 1000.0,
-            };
-            let s = unsafe {
-                match (r >> 4) % 16 {
-                    0 => i.init(if r % 3 == 0 { Some(t + 0.5) } else { None }),
-                    1 => i.call0("fmi3ExitInitializationMode"),
-                    2..=4 => {
-                        let (s, _, last) = i.step(t, if r % 11 == 0 { -1.0 } else { 1e-3 });
-                        if s <= 1 {
-                            t = last;
-                        }
-                        s
-                    }
-                    5 => {
-                        let mut v = vec![0.0; n];
-                        getf(
-                            i.c,
-                            if r % 13 == 0 { null() } else { vrs.as_ptr() },
-                            n,
-                            v.as_mut_ptr(),
-                            n,
-                        )
-                    }
-                    6 => setf(
-                        i.c,
-                        vrs.as_ptr(),
-                        n,
-                        vec![x; n].as_ptr(),
-                        if r % 17 == 0 { n + 1 } else { n },
-                    ),
-                    7 => {
-                        let mut v = vec![0; n];
-                        geti(i.c, vrs.as_ptr(), n, v.as_mut_ptr(), n)
-                    }
-                    8 => setb(
-                        i.c,
-                        vrs.as_ptr(),
-                        n,
-                        vec![(r >> 50) as u8 % 3; n].as_ptr(),
-                        n,
-                    ),
-                    9 => i.call0("fmi3Terminate"),
-                    10 => {
-                        t = 0.0;
-                        i.call0("fmi3Reset")
-                    }
-                    11 => {
-                        let mut s = null_mut();
-                        let st = get_s(i.c, &mut s);
-                        if st == OK {
-                            states.push((s, t));
-                        }
-                        st
-                    }
-                    12 => {
-                        let (s, ts) = states
-                            .get((r >> 30) as usize % (states.len() + 1))
-                            .copied()
-                            .unwrap_or((null_mut(), 0.0));
-                        let st = set_s(i.c, s);
-                        if st == OK {
-                            t = ts;
-                        }
-                        st
-                    }
-                    13 => i.call0(
-                        [
-                            "fmi3EnterStepMode",
-                            "fmi3EnterEventMode",
-                            "fmi3EnterConfigurationMode",
-                            "fmi3EvaluateDiscreteStates",
-                        ][(r >> 33) as usize % 4],
-                    ),
-                    14 => {
-                        // A fresh instance now and then.
-                        states.clear();
-                        t = 0.0;
-                        i = I::new(&fmu);
-                        OK
-                    }
-                    _ => {
-                        let mut v = vec![0.0; n];
-                        getf(i.c, vrs.as_ptr(), n, v.as_mut_ptr(), n + 1)
-                    }
-                }
-            };
-            assert!((0..=4).contains(&s), "{id}: status {s}");
-            statuses[s as usize] += 1;
-            total += 1;
-            for (st, m) in i.msgs() {
-                assert!(!m.is_empty() && (0..=4).contains(&st), "{id}: {m}");
-                assert!(!m.contains("panic"), "{id}: {m}");
-            }
+        let counts = callorder::fuzz(&cs3::Cs3::new(id), &cfg);
+        for (a, b) in statuses.iter_mut().zip(counts) {
+            *a += b;
         }
     }
+    let total: u64 = statuses.iter().sum();
     println!("fmi3 fuzz: {total} calls over {} FMUs, statuses OK/Warning/Discard/Error/Fatal = {statuses:?}", ids().len());
-    assert_eq!(statuses[4], 0, "no call may be fatal");
+    assert_eq!(total, (calls * ids().len()) as u64);
 }

@@ -2,12 +2,12 @@
 //! (`target/fmu/fmi3/<id>.fmu`) of the models that offer it (contractile_element, muscle,
 //! pendulum).
 //!
-//! The TABLE is written out by hand from the FMI 3.0 standard (section 3.2, the Model Exchange
-//! state machine, and section 2.3, the common states), not derived from fmi_export's masks. Each
-//! function is called with valid arguments on a fresh ME instance driven into each state; the
-//! state afterwards is read from the outside ([`probe`]: the message of a call that is illegal
-//! everywhere names the state) and compared with the standard's next state. `-`: the call must
-//! return fmi3Error with "Illegal call sequence" and leave the state; `x`: it must succeed.
+//! The call-order matrix and the fuzz are those of the runner of tests/common/callorder, with its
+//! FMI 3.0 Model Exchange table (written out by hand from the standard, section 3.2 and 2.3, not
+//! derived from fmi_export's masks; docs/conformance-tests.md). This file says how to reach each
+//! state on a fresh ME instance ([`reach`]), how to call each function with valid arguments
+//! ([`call`]) and with random ones ([`fuzz::call`]), and how to read the state from the outside
+//! ([`probe`]: the message of a call that is illegal everywhere names the state).
 //!
 //! Then: a fuzz of the ME functions and the shared ones (random order and arguments: null
 //! pointers, wrong lengths, non-finite values; `FMI3_ME_FUZZ_CALLS` per FMU, default 10 000),
@@ -18,9 +18,13 @@
 //! fmi3InstantiateModelExchange refused by the co-simulation-only FMUs.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
+#[path = "common/callorder/mod.rs"]
+mod callorder;
 mod capi;
 
-use capi::{Msg, Sink};
+use callorder::fmi3_me::{St, St::*, TABLE};
+use callorder::{Fuzz, Harness, ERROR, OK};
+use capi::{Msg, Rng, Sink};
 use fmi_export::ffi::*;
 use std::ffi::{c_void, CStr, CString};
 use std::io::Read;
@@ -29,8 +33,6 @@ use std::path::PathBuf;
 use std::ptr::{null, null_mut};
 
 const ME_FMUS: [&str; 3] = ["contractile_element", "muscle", "pendulum"];
-const OK: i32 = 0;
-const ERROR: i32 = 3;
 
 type Inst = *mut c_void;
 type Logger3 = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
@@ -263,85 +265,14 @@ fn instantiate_me(fmu: &Fmu3, sink: &Sink) -> Inst {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum St {
-    Instantiated,
-    Init,
-    Event,
-    Ct,
-    Terminated,
-    Error,
-}
-use St::*;
-
-const STATES: [St; 6] = [Instantiated, Init, Event, Ct, Terminated, Error];
-
-/// FMI 3.0, sections 3.2 and 2.3. Columns: Instantiated, Initialization Mode, Event Mode,
-/// Continuous-Time Mode, Terminated, error (after fmi3Error only fmi3SetFMUState, fmi3Reset and
-/// fmi3FreeInstance remain, the layer's choice documented in the README).
-#[rustfmt::skip]
-const TABLE: &[(&str, [&str; 6])] = &[
-    //                                         inst init evnt cont term err
-    ("fmi3EnterInitializationMode",          ["x", "-", "-", "-", "-", "-"]),
-    ("fmi3ExitInitializationMode",           ["-", "x", "-", "-", "-", "-"]),
-    ("fmi3EnterEventMode",                   ["-", "-", "-", "x", "-", "-"]),
-    ("fmi3UpdateDiscreteStates",             ["-", "-", "x", "-", "-", "-"]),
-    ("fmi3EnterContinuousTimeMode",          ["-", "-", "x", "-", "-", "-"]),
-    ("fmi3CompletedIntegratorStep",          ["-", "-", "-", "x", "-", "-"]),
-    ("fmi3SetTime",                          ["-", "-", "x", "x", "-", "-"]),
-    ("fmi3SetContinuousStates",              ["-", "-", "-", "x", "-", "-"]),
-    ("fmi3GetContinuousStateDerivatives",    ["-", "x", "x", "x", "x", "-"]),
-    ("fmi3GetEventIndicators",               ["-", "x", "x", "x", "x", "-"]),
-    ("fmi3GetContinuousStates",              ["-", "x", "x", "x", "x", "-"]),
-    ("fmi3GetNominalsOfContinuousStates",    ["-", "x", "x", "x", "x", "-"]),
-    ("fmi3GetNumberOfContinuousStates",      ["x", "x", "x", "x", "x", "-"]),
-    ("fmi3GetNumberOfEventIndicators",       ["x", "x", "x", "x", "x", "-"]),
-    ("fmi3GetFloat64",                       ["-", "x", "x", "x", "x", "-"]),
-    ("fmi3GetFMUState",                      ["x", "x", "x", "x", "x", "-"]),
-    ("fmi3Terminate",                        ["-", "-", "x", "x", "-", "-"]),
-    ("fmi3Reset",                            ["x", "x", "x", "x", "x", "x"]),
-    ("fmi3DoStep",                           ["-", "-", "-", "-", "-", "-"]),
-    ("fmi3EnterStepMode",                    ["-", "-", "-", "-", "-", "-"]),
-];
-
-fn allowed(f: &str, st: St) -> bool {
-    let row = TABLE.iter().find(|r| r.0 == f).unwrap();
-    row.1[STATES.iter().position(|s| *s == st).unwrap()] == "x"
-}
-
-/// The standard's state after a successful call of `f` in `st`.
-fn next(f: &str, st: St) -> St {
-    match f {
-        "fmi3EnterInitializationMode" => Init,
-        "fmi3ExitInitializationMode" | "fmi3EnterEventMode" => Event,
-        "fmi3EnterContinuousTimeMode" => Ct,
-        "fmi3Terminate" => Terminated,
-        "fmi3Reset" => Instantiated,
-        _ => st,
-    }
-}
-
 /// The state of the instance, from the message of fmi3ActivateModelPartition (illegal in every
 /// state of these FMUs).
-fn probe(i: &I) -> St {
+fn probe(i: &I) -> Option<St> {
     i.sink.clear();
     type F = unsafe extern "C" fn(Inst, u32, f64) -> i32;
     let f: F = f!(i.fmu, "fmi3ActivateModelPartition" => F);
     assert_eq!(unsafe { f(i.c, 0, 0.0) }, ERROR);
-    let text = i.last_msg();
-    for (name, st) in [
-        ("state Instantiated", Instantiated),
-        ("state Initialization Mode", Init),
-        ("state Event Mode", Event),
-        ("state Continuous-Time Mode", Ct),
-        ("state Terminated", Terminated),
-        ("state error", Error),
-    ] {
-        if text.contains(&format!("{name})")) {
-            return st;
-        }
-    }
-    panic!("{}: no state in {text:?}", i.fmu.id)
+    TABLE.state_in(&i.last_msg())
 }
 
 /// Drive a fresh instance into `st`.
@@ -364,7 +295,7 @@ fn reach(i: &I, st: St) {
             assert_eq!(i.vec("fmi3GetContinuousStates", i.fmu.nx + 1).0, ERROR);
         }
     }
-    assert_eq!(probe(i), st, "{}", i.fmu.id);
+    assert_eq!(probe(i), Some(st), "{}", i.fmu.id);
 }
 
 /// Call `f` with valid arguments.
@@ -429,34 +360,72 @@ fn call(i: &I, f: &str) -> i32 {
     }
 }
 
+/// The FMI 3.0 Model Exchange of one FMU for the runner of tests/common/callorder.
+struct Me3(&'static Fmu3);
+
+impl Me3 {
+    fn new(id: &'static str) -> Me3 {
+        Me3(Box::leak(Box::new(load(id))))
+    }
+}
+
+impl Harness for Me3 {
+    type State = St;
+    type Inst = I<'static>;
+    type Arg = ();
+    type Ctx = fuzz::Time;
+
+    fn id(&self) -> &str {
+        self.0.id
+    }
+    fn table(&self) -> &'static callorder::Table<St> {
+        &TABLE
+    }
+    fn reach(&self, st: St) -> I<'static> {
+        let i = I::me(self.0);
+        reach(&i, st);
+        i
+    }
+    fn call(&self, i: &mut I<'static>, f: &str, _: ()) -> i32 {
+        call(i, f)
+    }
+    fn probe(&self, i: &I<'static>) -> Option<St> {
+        probe(i)
+    }
+    fn log(&self, i: &I<'static>) -> Vec<(i32, String)> {
+        i.sink
+            .take()
+            .into_iter()
+            .map(|m| (m.status, m.text))
+            .collect()
+    }
+    fn fuzz_call(
+        &self,
+        i: &mut I<'static>,
+        f: &str,
+        _: St,
+        rng: &mut Rng,
+        t: &mut fuzz::Time,
+    ) -> (i32, Option<St>) {
+        (fuzz::call(i, f, rng, t), None)
+    }
+}
+
 #[test]
 fn call_order_matrix() {
-    let mut checked = 0;
+    let cells = callorder::matrix(ME_FMUS.map(Me3::new));
+    assert_eq!(
+        cells,
+        ME_FMUS.len() * TABLE.rows().len() * TABLE.columns.len()
+    );
+}
+
+#[test]
+fn illegal_calls_in_a_row_leave_the_state() {
     for id in ME_FMUS {
-        let fmu = load(id);
-        for (f, _) in TABLE {
-            for st in STATES {
-                let i = I::me(&fmu);
-                reach(&i, st);
-                i.sink.clear();
-                let s = call(&i, f);
-                if allowed(f, st) {
-                    assert!(s == OK, "{id}: {f} in {st:?} gave {s}: {:?}", i.sink.take());
-                    assert_eq!(probe(&i), next(f, st), "{id}: {f} in {st:?}");
-                } else {
-                    assert_eq!(s, ERROR, "{id}: {f} in {st:?} must be refused");
-                    let m = i.last_msg();
-                    assert!(
-                        m.contains("Illegal call sequence"),
-                        "{id}: {f} in {st:?}: {m}"
-                    );
-                    assert_eq!(probe(&i), st, "{id}: {f} in {st:?} changed the state");
-                }
-                checked += 1;
-            }
-        }
+        let calls = callorder::illegal_in_a_row(&Me3::new(id));
+        println!("{id}: {calls} illegal calls in a row");
     }
-    println!("fmi3 ME call-order matrix: {checked} (function, state) pairs");
 }
 
 /// The Model Exchange functions on a co-simulation instance: illegal in every state it reaches.
@@ -562,7 +531,7 @@ fn fmu_states_work_in_continuous_time_mode() {
         assert_eq!(i.set_x(&x1), OK);
         assert_eq!(i.vec("fmi3GetContinuousStates", fmu.nx).1, x1, "{id}");
         assert_eq!(unsafe { set(i.c, s) }, OK);
-        assert_eq!(probe(&i), Ct);
+        assert_eq!(probe(&i), Some(Ct));
         let (_, x) = i.vec("fmi3GetContinuousStates", fmu.nx);
         let (_, d) = i.vec("fmi3GetContinuousStateDerivatives", fmu.nx);
         assert_eq!((x, d), (x0, d0), "{id}");
@@ -583,7 +552,7 @@ fn fmu_states_work_in_continuous_time_mode() {
         let mut s2 = null_mut();
         assert_eq!(unsafe { de(j.c, blob.as_ptr(), n, &mut s2) }, OK);
         assert_eq!(unsafe { set(j.c, s2) }, OK);
-        assert_eq!(probe(&j), Ct);
+        assert_eq!(probe(&j), Some(Ct));
         assert_eq!(
             j.vec("fmi3GetContinuousStateDerivatives", fmu.nx).1,
             i.vec("fmi3GetContinuousStateDerivatives", fmu.nx).1
@@ -627,7 +596,7 @@ fn the_pendulum_topple_terminates_the_simulation() {
     assert_eq!(unsafe { g(i.c, &vr, 1, &mut b, 1) }, OK);
     assert_eq!(b, 1);
     assert_eq!(i.call0("fmi3Terminate"), OK);
-    assert_eq!(probe(&i), Terminated);
+    assert_eq!(probe(&i), Some(Terminated));
 }
 
 /// The derivatives and event indicators against FMI 2.0 Model Exchange.

@@ -20,7 +20,7 @@ unsafe extern "C" fn quiet(
 }
 
 pub fn trace(id: &str, outs: &[u32], n: usize) -> Vec<Vec<u64>> {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("target/fmu/{id}.fmu"));
+    let path = capi::root().join(format!("target/fmu/{id}.fmu"));
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
     let mut xml = String::new();
     zip.by_name("modelDescription.xml")
@@ -28,13 +28,14 @@ pub fn trace(id: &str, outs: &[u32], n: usize) -> Vec<Vec<u64>> {
         .read_to_string(&mut xml)
         .unwrap();
     let mut so = Vec::new();
-    zip.by_name(&format!("binaries/linux64/{id}.so"))
+    let (platform, ext) = capi::PLATFORM;
+    zip.by_name(&format!("binaries/{platform}/{id}.{ext}"))
         .unwrap()
         .read_to_end(&mut so)
         .unwrap();
     let dir = tmp_dir("fmi2", id);
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join(format!("{id}.so"));
+    let file = dir.join(format!("{id}.{ext}"));
     std::fs::write(&file, &so).unwrap();
     let lib = unsafe { libloading::Library::new(&file) }.unwrap();
     let doc = roxmltree::Document::parse(&xml).unwrap();
