@@ -321,7 +321,7 @@ impl Harness for Cs3 {
     ) -> (i32, Option<St>) {
         let (fmu, c) = (self.0, x.i.c);
         let r = rng.next_u64();
-        let vr = if r % 7 == 0 {
+        let vr = if r.is_multiple_of(7) {
             (r >> 8) as u32
         } else {
             fmu.vars[(r >> 8) as usize % fmu.vars.len()].vr
@@ -337,11 +337,14 @@ impl Harness for Cs3 {
         };
         let s = unsafe {
             match func {
-                "fmi3EnterInitializationMode" => {
-                    x.i.init(if r % 3 == 0 { Some(ctx.t + 0.5) } else { None })
-                }
+                "fmi3EnterInitializationMode" => x.i.init(if r.is_multiple_of(3) {
+                    Some(ctx.t + 0.5)
+                } else {
+                    None
+                }),
                 "fmi3DoStep" => {
-                    let (s, _, last) = x.i.step(ctx.t, if r % 11 == 0 { -1.0 } else { 1e-3 });
+                    let (s, _, last) =
+                        x.i.step(ctx.t, if r.is_multiple_of(11) { -1.0 } else { 1e-3 });
                     if s <= WARNING {
                         ctx.t = last;
                     }
@@ -349,13 +352,17 @@ impl Harness for Cs3 {
                 }
                 "fmi3GetFloat64" => {
                     let mut v = vec![0.0; n + 1];
-                    let p = if r % 13 == 0 { null() } else { vrs.as_ptr() };
-                    let nv = if r % 5 == 0 { n + 1 } else { n };
+                    let p = if r.is_multiple_of(13) {
+                        null()
+                    } else {
+                        vrs.as_ptr()
+                    };
+                    let nv = if r.is_multiple_of(5) { n + 1 } else { n };
                     f!(fmu, "fmi3GetFloat64": FGetF64)(c, p, n, v.as_mut_ptr(), nv)
                 }
                 "fmi3SetFloat64" => {
                     let v = vec![value; n + 1];
-                    let nv = if r % 17 == 0 { n + 1 } else { n };
+                    let nv = if r.is_multiple_of(17) { n + 1 } else { n };
                     f!(fmu, "fmi3SetFloat64": FSetF64)(c, vrs.as_ptr(), n, v.as_ptr(), nv)
                 }
                 "fmi3GetInt32" => {
