@@ -6,9 +6,9 @@
     .venv/bin/python scripts/e6.py maps [--results results/e6]   # heat maps + the claims' regions
     .venv/bin/python scripts/e6.py bench [--points 0-599]        # 1 vs 2 workers, Rust and Dask
 
-The three sweeps (each point one co-simulation with the FMUs, 1 ms Gauss-Seidel and 20 s as in
-E5; a first run with 10 s classified growing oscillations that topple later, e.g. the muscle P
-controller at 1 Hz (12.6 s), as upright):
+The three sweeps (each point one co-simulation with the FMUs, 1 ms Gauss-Seidel and 60 s as in
+E5: a transient of 30 s and then three periods of the 0.1 Hz sine for the windows of the stance
+outcome; the 20 s runs of before read the 0.1 Hz maps on windows of half a period):
 
 - `e6_arm_cocontraction.json` (muscle pair): moment arm r_moment 0.02..0.12 m x co-contraction
   u0 0.02..0.50, for no feedback / P / PID (the paper's muscle gains) x the three perturbations.
@@ -21,11 +21,12 @@ controller at 1 Hz (12.6 s), as upright):
   steps of 50 and Kd 0..1000 N m s/rad in steps of 25, muscle Kp 0..4, Kd 0..2 in steps of 0.1
   and 0.05; the paper's gains (torque 500 / 500, muscle 1 / 0.3) are grid points.
 
-Each point's status is settled / growing / toppled / failed (src/sweep/status.rs, mirrored in
-scripts/sweep.py): toppled when the pendulum FMU ends the run at |theta| = 30 deg; of the runs that
-reach 20 s, settled when the drift |beta(t) - beta(t - L)| (L the forcing period, 1 s or 10 s)
-decays from the window 10-15 s to 15-20 s, growing otherwise (growing and bounded, e.g.
-stimulation-clipped, oscillations). The gain maps carry the linear stability boundary of
+Each point's status is the stance outcome upright / swaying / growing / toppled / failed
+(src/outcome.rs, mirrored by scripts/outcome.py): toppled when the pendulum FMU ends the run at
+|theta| = 30 deg; of the runs that reach 60 s, growing when the residual |beta(t) - beta(t - T)|
+(T the forcing period, 1 s or 10 s) grows by more than 5 % from the window 40-50 s to 50-60 s,
+else upright when the peak |beta| of the last 10 s is within the sway limit of 5 deg, swaying
+beyond (an entrained or bounded oscillation, or a lean). The gain maps carry the linear stability boundary of
 `hill e6-theory` (results/e6/e6_linear_<actuator>.csv; run by `maps` when missing) and
 `e6_agreement.md` counts the cells where simulation and theory agree.
 """
@@ -43,7 +44,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 ROOT = HERE.parent
 EXP = ROOT / "experiments"
-STOP = 20.0
+STOP = 60.0  # s: outcome.LONG_STOP (src/outcome.rs)
 PERTS = [(1, "ramp"), (2, "1 Hz"), (3, "0.1 Hz")]
 MODES = [(0, "none"), (1, "P"), (2, "PID")]
 PAPER = {"torque": (500.0, 50.0, 500.0), "muscles": (1.0, 0.3, 0.3)}
@@ -64,7 +65,7 @@ def experiment_files() -> dict[str, dict]:
     kp, ki, kd = PAPER["muscles"]
     e["name"] = "e6_arm_cocontraction"
     e["description"] = ("E6: moment arm x co-contraction of the muscle pair, no feedback / P / PID (paper gains) x "
-                        "ramp / 1 Hz / 0.1 Hz, 20 s; l_MTC0 and stim_gain as calibrated for E5.")
+                        f"ramp / 1 Hz / 0.1 Hz, {STOP:g} s; l_MTC0 and stim_gain as calibrated for E5.")
     e["cases"] = [{"name": f"{m} | {p}", "set": {"ctrl.controller": float(mc), "ctrl.Kp": kp, "ctrl.Ki": ki,
                                                  "ctrl.Kd": kd, "pendulum.perturbation": float(pc)}}
                   for mc, m in MODES for pc, p in PERTS]
@@ -76,7 +77,7 @@ def experiment_files() -> dict[str, dict]:
         kp, ki, kd = PAPER[act]
         e["name"] = f"e6_gains_{act}"
         e["description"] = (f"E6: Kp x Kd of the {act} PID controller, Ki = 0 (PD; Kd = 0 is P) and Ki = {ki} (paper), "
-                            "x ramp / 1 Hz / 0.1 Hz, 20 s; E5 calibration.")
+                            f"x ramp / 1 Hz / 0.1 Hz, {STOP:g} s; E5 calibration.")
         e["cases"] = [{"name": f"{'PD' if k == 0 else 'PID'} | {p}",
                        "set": {"ctrl.controller": 2.0, "ctrl.Ki": k, "pendulum.perturbation": float(pc)}}
                       for k in (0.0, ki) for pc, p in PERTS]
@@ -162,13 +163,13 @@ def load(results: pathlib.Path, name: str):
 
 
 def better(a, b) -> bool:
-    """Actuator result a did better than b: a settled loop beats a growing or toppled one; of two
-    settled loops the one with the smaller peak |beta|. A growing or toppled loop is never better
-    (issue: toppling later is not better)."""
+    """Actuator result a did better than b: a standing loop (upright or swaying) beats a growing or
+    toppled one; of two standing loops the one with the smaller peak |beta|. A growing or toppled
+    loop is never better (issue: toppling later is not better)."""
     (sa, _, pa), (sb, _, pb) = a, b
-    if sa == "settled" and sb in ("growing", "toppled"):
+    if sa in STANDS and sb in ("growing", "toppled"):
         return True
-    if sa == "settled" and sb == "settled":
+    if sa in STANDS and sb in STANDS:
         return pa < pb
     return False
 
@@ -177,7 +178,8 @@ def outcome(row):
     return (row["status"], float(row["t_end"]), float(row["peak_abs_pendulum.beta"]))
 
 
-UPRIGHT = ("settled", "growing")
+UPRIGHT = ("upright", "swaying", "growing")  # standing at the end of the run
+STANDS = ("upright", "swaying")
 PEAK_NORM = (0.05, 30.0)  # deg, log colour scale of the peak |beta| (30 deg: the topple angle)
 
 
@@ -188,7 +190,7 @@ def half_cell(v) -> float:
 
 
 def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
-    """grid[(x, y)] = (status, t_end, peak). Colour: peak |beta| (deg, log) of the settled cells
+    """grid[(x, y)] = (status, t_end, peak). Colour: peak |beta| (deg, log) of the upright and swaying cells
     (viridis) and of the growing ones (orange-red, marked x), grey where toppled, black where failed.
     `linear`: {name: (Z, style)} with Z[i, j] the rightmost real part at (xs[j], ys[i]); its zero
     contour (the linear stability boundary) is drawn over the cells."""
@@ -203,11 +205,11 @@ def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
     for i, y in enumerate(ys):
         for j, x in enumerate(xs):
             st, t, p = grid.get((x, y), ("missing", 0, 0))
-            if st == "settled":
+            if st in STANDS:
                 S[i, j] = max(math.degrees(p), PEAK_NORM[0])
             elif st == "growing":
                 G[i, j] = max(math.degrees(p), PEAK_NORM[0])
-            T[i, j] = {"settled": 0, "growing": 0, "toppled": 1, "failed": 2}.get(st, 3)
+            T[i, j] = {"upright": 0, "swaying": 0, "growing": 0, "toppled": 1, "failed": 2}.get(st, 3)
     dx, dy = half_cell(xs), half_cell(ys)
     ext = [xs[0] - dx, xs[-1] + dx, ys[0] - dy, ys[-1] + dy]
     cat = mcolors.ListedColormap(["white", "0.6", "black", "white"])
@@ -233,18 +235,18 @@ def heat(ax, xs, ys, grid, title, xlabel, ylabel, marks=(), linear=None):
 
 
 def legend_and_bars(fig, axes, ims, linear_names=()):
-    """The two colour bars (settled / growing peak |beta|) and a legend of the categories and the
+    """The two colour bars (standing / growing peak |beta|) and a legend of the categories and the
     linear boundaries, outside the panels."""
     import matplotlib.lines as mlines
     import matplotlib.patches as mpatches
     if ims is None:
         return
     im_s, im_g = ims
-    fig.colorbar(im_s, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], settled")
+    fig.colorbar(im_s, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], upright / swaying")
     fig.colorbar(im_g, ax=axes, shrink=0.45, pad=0.01, label="peak |beta| [deg], growing (x)")
-    handles = [mpatches.Patch(color="0.6", label="toppled (|theta| = 30 deg before 20 s)"),
+    handles = [mpatches.Patch(color="0.6", label=f"toppled (|theta| = 30 deg before {STOP:g} s)"),
                mpatches.Patch(color="black", label="failed"),
-               mpatches.Patch(facecolor=im_g.cmap(0.6), label="growing: upright at 20 s, not decaying (x)")]
+               mpatches.Patch(facecolor=im_g.cmap(0.6), label="growing: residual grows > 5 % per 10 s (x)")]
     styles = {"linear": ("solid", "linear stability boundary (Re s = 0)"),
               "concentric": ("dashed", "boundary, both muscles concentric"),
               "eccentric": ("dotted", "boundary, both muscles eccentric")}
@@ -306,10 +308,11 @@ def cmd_maps(a):
     calib = (f"delay {sv['ctrl.delay']:g} s, r = {sv['pendulum.r_moment']:g} m, u0 = {sv['ctrl.u0']:g}, "
              f"stim_gain = {sv['ctrl.stim_gain']:.4f}, l_MTC0 = {sv['pendulum.l_MTC0']:.4f} m")
     md = ["## E6: stability maps (beyond the paper)\n",
-          f"Each point is one 20-s co-simulation through the FMUs (1 ms Gauss-Seidel, {calib}), classified settled "
-          "(the drift |beta(t) - beta(t - L)|, L = the forcing period, decays from 10-15 s to 15-20 s), growing "
-          "(upright at 20 s but not decaying: growing or bounded oscillation), toppled (|theta| reached 30 deg) or "
-          "failed. Colour: peak |beta| in deg (log scale) of the settled cells (viridis) and of the growing ones "
+          f"Each point is one {STOP:g}-s co-simulation through the FMUs (1 ms Gauss-Seidel, {calib}), classified "
+          "(src/outcome.rs) growing (the residual |beta(t) - beta(t - T)|, T = the forcing period, grows by more than "
+          "5 % from 40-50 s to 50-60 s), upright (else, and the peak |beta| of 50-60 s within 5 deg), swaying "
+          "(beyond 5 deg), toppled (|theta| reached 30 deg) or failed. Colour: peak |beta| in deg (log scale) of the "
+          "upright and swaying cells (viridis) and of the growing ones "
           "(orange-red, marked x), grey: toppled, black: failed. Black lines on the gain maps: the linear stability "
           "boundary at the upright (`hill e6-theory`; muscles: solid = every branch of the force-velocity kink "
           "stable, dashed / dotted = both concentric / both eccentric). Stars: the paper's gains / the E5 "
@@ -337,18 +340,18 @@ def cmd_maps(a):
         # Claim 3: without feedback the muscle-driven pendulum does not topple (all perturbations).
         keys = sorted(region[("none", "ramp")])
         ok = [k for k in keys if all(region[("none", p)].get(k, ("x",))[0] in UPRIGHT for _, p in PERTS)]
-        ok_s = [k for k in keys if all(region[("none", p)].get(k, ("x",))[0] == "settled" for _, p in PERTS)]
+        ok_s = [k for k in keys if all(region[("none", p)].get(k, ("x",))[0] == "upright" for _, p in PERTS)]
         md.append(f"**Claim 3** (no feedback, the muscles do not topple, all three perturbations) holds at "
-                  f"{len(ok)} of {len(keys)} (r, u0) points (upright at 20 s); the loop settles in all three at "
-                  f"{len(ok_s)}. Co-contraction values u0 that keep it settled in all three perturbations, per moment "
+                  f"{len(ok)} of {len(keys)} (r, u0) points (standing at {STOP:g} s); the loop is upright (within 5 deg) in "
+                  f"all three at {len(ok_s)}. Co-contraction values u0 that keep it upright in all three perturbations, per moment "
                   f"arm (no feedback; and with the paper's P and PID muscle gains):\n")
-        md.append("| r [m] | u0 settled, no feedback | P | PID |")
+        md.append("| r [m] | u0 upright, no feedback | P | PID |")
         md.append("|---|---|---|---|")
         for r in sorted({k[0] for k in keys}):
             us = sorted(k[1] for k in keys if k[0] == r)
             cells = []
             for m in ("none", "P", "PID"):
-                up = [u for u in us if all(region[(m, p)].get((r, u), ("x",))[0] == "settled" for _, p in PERTS)]
+                up = [u for u in us if all(region[(m, p)].get((r, u), ("x",))[0] == "upright" for _, p in PERTS)]
                 cells.append(ranges(up, us))
             md.append(f"| {r:g} | " + " | ".join(cells) + " |")
         md.append("")
@@ -369,7 +372,7 @@ def cmd_maps(a):
                 ims = heat(axes[i][j], xs, ys, g, f"{act}, {plane} (Ki = {0 if plane == 'PD' else ki:g}) / {p}",
                            f"Kp [{xu}]", f"Kd [{yu}]", marks, lin) or ims
         what = f"torque generator, delay {sv['ctrl.delay']:g} s" if act == "torque" else f"muscle pair ({calib})"
-        fig.suptitle(f"E6: Kp x Kd, {what}, 20 s runs", fontsize=11)
+        fig.suptitle(f"E6: Kp x Kd, {what}, {STOP:g} s runs", fontsize=11)
         legend_and_bars(fig, axes, ims, names)
         save(fig, out, f"e6_gains_{act}")
         plt.close(fig)

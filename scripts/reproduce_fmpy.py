@@ -10,7 +10,9 @@ FMU2Slave, the figures drawn with matplotlib, everything into one folder (defaul
 - E2 (isometric) and E3 (Fig. 3a): the packaged motor_disc_rig FMU at 1 ms communication steps
   (= its 1 kHz sampling), the seeds of src/experiments/e2.rs and e3.rs.
 - E4 (Fig. 3b): experiments/e4_fv_six_muscles.json, read at its evaluate_at.
-- E5 (Fig. 4): experiments/e5_torque.json and e5_muscles.json, the table and the 3 x 3 figure.
+- E5 (Fig. 4): experiments/e5_torque.json and e5_muscles.json run to 60 s (outcome.LONG_STOP, as
+  `hill e5`), the table of the first 20 s, the stance outcome of each 60 s run (scripts/outcome.py,
+  the mirror of src/outcome.rs) in e5_status.csv, and the 3 x 3 figure.
 When the Rust master's results (results/e2_isometric.csv, e3_fv_points.csv, e5_table.csv) exist,
 each step prints the largest difference to them.
 """
@@ -28,6 +30,7 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 import cosim  # noqa: E402
+import outcome  # noqa: E402
 
 ROOT = HERE.parent
 EXP = ROOT / "experiments"
@@ -274,18 +277,32 @@ def better(a, b):
     return False
 
 
+E5_TABLE_STOP = 20.0  # s: the table covers the first 20 s of the runs, as `hill e5`'s e5_table.csv
+
+
 def e5(out, stop=None):
-    res = {}
+    res, full = {}, {}
     for act, label in (("torque", "Torque"), ("muscles", "Muscles")):
         exp = cosim.load_experiment(EXP / f"e5_{act}.json")
-        if stop:
-            exp["stop"] = stop
+        exp["stop"] = stop or outcome.LONG_STOP
         with cosim.Prepared(exp) as prep:
             for case, s in prep.points():
                 r = prep.run(s)
-                beta = np.array(r.column("pendulum.beta"))
+                t, beta = np.array(r.times), np.array(r.column("pendulum.beta"))
                 mode, pert = case.split(" | ")
-                res[(label, mode, pert)] = (np.array(r.times), beta, r.ended_early[0] if r.ended_early else None)
+                top = r.ended_early[0] if r.ended_early else None
+                full[(label, mode, pert)] = (t, beta, top, outcome.forcing_code(s.get("pendulum.perturbation", 0.0)))
+                n = int(np.searchsorted(t, min(E5_TABLE_STOP, exp["stop"]) + 1e-9))
+                res[(label, mode, pert)] = (t[:n], beta[:n], top if top is not None and top <= E5_TABLE_STOP else None)
+    status_rows = []
+    for (act, mode, pert), (t, b, top, code) in full.items():
+        m = outcome.classify_times(list(t), list(b), top, code)
+        amp, ph = m["steady"] if m["steady"] else (math.nan, math.nan)
+        status_rows.append([act, mode, pert, m["status"], f"{m['time_upright']:.3f}", f"{math.degrees(m['peak']):.6f}",
+                            f"{math.degrees(m['late_peak']):.6f}", f"{math.degrees(amp):.6f}", f"{math.degrees(ph):.3f}"])
+    write_csv(out / "e5_status.csv", ["actuator", "controller", "perturbation", "status", "time_upright_s",
+                                      "peak_abs_beta_deg", "late_peak_abs_beta_deg", "steady_amplitude_deg",
+                                      "steady_phase_deg"], status_rows)
     (out / "e5_traces").mkdir(exist_ok=True)
     rows, md = [], ["## E5 (fmpy script): Fig. 4\n", "| actuator | controller | perturbation | toppled at [s] | peak abs beta [deg] | RMS beta [deg] |",
                     "|---|---|---|---|---|---|"]
@@ -301,6 +318,8 @@ def e5(out, stop=None):
     c3 = all(o[("Muscles", "none", p)][0] is None for p in perts)
     c4 = all(better(o[("Muscles", "P", p)], o[("Torque", "P", p)]) for p in perts)
     c5 = all(better(o[("Torque", "PID", p)], o[("Muscles", "PID", p)]) for p in perts)
+    md += ["", "Stance outcome of the 60 s runs (e5_status.csv; scripts/outcome.py): "
+           + ", ".join(f"{a} {m} {p}: {st}" for a, m, p, st, *_ in status_rows)]
     yes = lambda c: "holds" if c else "does not hold"  # noqa: E731
     md += ["", f"- Claim 3 (no feedback, muscles do not topple): **{yes(c3)}**",
            f"- Claim 4 (P: muscles better for all three perturbations): **{yes(c4)}**",

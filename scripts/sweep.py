@@ -13,21 +13,25 @@ of its "sweep", in the order of the Rust master's `Prepared::points`) is one co-
   fmpy's FMU2Slave; `hill` makes each task call `hill sweep --points ...` (the Rust master;
   the workers then need the `hill` binary and the FMUs at the same paths, e.g. a local cluster).
 - Results: one CSV line per point, appended as soon as its task returns (the same file format as
-  `hill sweep`, see src/sweep/mod.rs): index, case, the sweep variables, status (settled /
-  growing / toppled / failed), t_end, peak |metric|, drift_1s_early, drift_1s_late,
-  drift_10s_early, drift_10s_late, error. The status of a run that reached the stop time is
-  decided by `drift` and `decide` below, a line-by-line mirror of src/sweep/status.rs (the one
-  definition; see its doc): the peaks of |beta(t) - beta(t - L)| for L = 1 s and 10 s (the
-  perturbations' periods) over the windows [10, 15) and [15, 20] s; with the point's forcing
-  period as L (10 s for pendulum.perturbation = 3, else 1 s), settled if the late peak is at
-  most 1e-9 or at most 0.99 times the early one, growing otherwise (growing and bounded
-  oscillations alike). A point that fails (e.g. a parameter the FMU refuses) is
-  reported `failed` with its error and the sweep goes on; a task lost with its worker marks its
-  points failed. A restarted sweep reads the file and skips the points already in it (resume);
-  resuming recomputes every line's status from its columns, and converts a file of the older
-  format (status `upright`, no drift columns: its upright points run again);
+  `hill sweep`, see src/sweep/mod.rs): index, case, the sweep variables, status, t_end,
+  peak |metric|, peak_late, residual_early, residual_late, steady_amplitude, steady_phase,
+  time_within_limit, error. The status is the stance outcome of `outcome.py`, a line-by-line
+  mirror of src/outcome.rs (the one definition; see its doc): toppled (the pendulum FMU ended the
+  run), failed (an error, or too short), else growing when the residual beta(t) - beta(t - T)
+  (T the forcing period) grows by more than 5 % from the window before the last 10 s (whole
+  forcing periods) to the last 10 s, upright when the peak |beta| of the last window is within
+  5 deg, swaying beyond. A point that fails (e.g. a parameter the FMU refuses) is reported
+  `failed` with its error and the sweep goes on; a task lost with its worker marks its points
+  failed. A restarted sweep reads the file and skips the points already in it (resume);
+  resuming recomputes every upright / swaying / growing line's status from its columns, and
+  converts a file of an older format (`upright` without drift columns, or `settled` / `growing`
+  with them: their toppled and failed lines are kept, the other points run again);
   `--retry-failed` recomputes the failed ones. A copy of the experiment file is kept as
   `<out>.experiment.json`, and resuming with a changed file is refused.
+- Test hook: with HILL_SWEEP_GATE=<path> in the environment, the fmpy engine waits before each
+  point whose index is at least HILL_SWEEP_GATE_FROM until the file <path> exists, and marks
+  that it waits by creating <path>.waiting (the interrupt test of tests/python/test_e6_sweep.py
+  uses it to interrupt a sweep at a known point).
 """
 from __future__ import annotations
 
@@ -47,6 +51,7 @@ if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
 import cosim  # noqa: E402
+import outcome  # noqa: E402
 
 ROOT = HERE.parent
 HILL = ROOT / "target" / "release" / "hill"
@@ -93,68 +98,42 @@ def value_text(v) -> str:
 
 
 def header(sweep_vars, metric) -> list[str]:
-    return ["index", "case", *sweep_vars, "status", "t_end", f"peak_abs_{metric}", *DRIFT_COLUMNS, "error"]
+    return ["index", "case", *sweep_vars, "status", "t_end", f"peak_abs_{metric}", *MEASURE_COLUMNS, "error"]
 
 
-def legacy_header(sweep_vars, metric) -> list[str]:
-    """The header of the older files (no drift columns), converted on resume."""
-    return [h for h in header(sweep_vars, metric) if not h.startswith("drift_")]
+def legacy_headers(sweep_vars, metric) -> list[list[str]]:
+    """The headers of the older files (no measure columns; without and with the drift columns),
+    converted on resume."""
+    base = [h for h in header(sweep_vars, metric) if h not in MEASURE_COLUMNS]
+    return [base, base[:-1] + list(DRIFT_COLUMNS) + base[-1:]]
 
 
 def csv_line(o: dict) -> str:
-    d = o.get("drift", NO_DRIFT)
+    d = o.get("measures", NO_MEASURES)
     cells = [str(o["index"]), quote(o["case"]), *[value_text(v) for v in o["values"]], o["status"],
              cosim.fmt(o["t_end"]), cosim.fmt(o["peak_abs"]), *[cosim.fmt(x) for x in d], quote(o["error"])]
     return ",".join(cells) + "\n"
 
 
-# -- the status (mirror of src/sweep/status.rs) -------------------------------------------------
+# -- the status (outcome.py, mirror of src/outcome.rs) -------------------------------------------
 
 NAN = float("nan")
-LAGS = (1.0, 10.0)  # s: the periods of the perturbations (P2)
-DECAY_MARGIN = 1e-2
-FLOOR = 1e-9
-STATUSES = ("settled", "growing", "toppled", "failed")
+STATUSES = outcome.STATUSES
+MEASURE_COLUMNS = ("peak_late", "residual_early", "residual_late", "steady_amplitude", "steady_phase",
+                   "time_within_limit")
+NO_MEASURES = (NAN,) * 6
 DRIFT_COLUMNS = ("drift_1s_early", "drift_1s_late", "drift_10s_early", "drift_10s_late")
-NO_DRIFT = (NAN, NAN, NAN, NAN)
 
 
-def lags(start: float, stop: float) -> list[float]:
-    return [min(lag, 0.5 * (stop - start)) for lag in LAGS]
+def measure_cells(m: dict) -> tuple:
+    """The measure columns of an outcome.classify result (as `measure_cells` of src/sweep/mod.rs)."""
+    a, p = m["steady"] if m["steady"] is not None else (NAN, NAN)
+    return m["late_peak"], m["early"], m["late"], a, p, m["time_within_limit"]
 
 
-def drift(values, start: float, stop: float, step: float) -> tuple:
-    """(1 s early, 1 s late, 10 s early, 10 s late): the peaks of |v[k] - v[k - m]| (m = L / step
-    samples) over the two windows of w samples before the end, w = (n - m_max) // 2; all nan when
-    there are too few samples."""
-    ms = [round(lag / step) for lag in lags(start, stop)]
-    if not all(m >= 1 for m in ms):
-        return NO_DRIFT
-    n = len(values)
-    m_max = max(ms)
-    if n < m_max + 2:
-        return NO_DRIFT
-    w = (n - m_max) // 2
-
-    def peak(m, a, b):
-        p = 0.0
-        for k in range(a, b):
-            d = abs(values[k] - values[k - m])
-            if d > p:
-                p = d
-        return p
-    (e1, e10), (l1, l10) = [peak(m, n - 2 * w, n - w) for m in ms], [peak(m, n - w, n) for m in ms]
-    return e1, l1, e10, l10
-
-
-def forcing_lag(point: dict) -> int:
-    """Index into LAGS of the deciding lag: 1 (10 s) for pendulum.perturbation = 3 (0.1 Hz)."""
-    return 1 if point.get("pendulum.perturbation") == 3.0 else 0
-
-
-def decide(d, lag: int) -> str:
-    early, late = (d[0], d[1]) if lag == 0 else (d[2], d[3])
-    return "settled" if late <= FLOOR or late <= (1.0 - DECAY_MARGIN) * early else "growing"
+def forcing_code(point: dict) -> int:
+    """The point's pendulum.perturbation code (0 when not set)."""
+    return outcome.forcing_code(point.get("pendulum.perturbation", 0.0))
 
 
 def read_results(path) -> tuple[list[str], dict[int, dict]]:
@@ -171,7 +150,7 @@ def read_results(path) -> tuple[list[str], dict[int, dict]]:
     return head, rows
 
 
-def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, retry_failed=False) -> set[int]:
+def read_done(path: pathlib.Path, head: list, legacy: list[list], pts, sweep_vars, retry_failed=False) -> set[int]:
     """Indices already in the results file; a truncated last line (interrupted write) is cut off.
     Refuses a file of another sweep. Recomputes the status of every line from its columns and
     converts a file of the older format (as src/sweep/mod.rs); rewrites the file if a line changed."""
@@ -189,15 +168,17 @@ def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, ret
     lines = data.decode().splitlines()
     if not lines:
         return done
-    head_line, legacy_line = ",".join(quote(h) for h in head), ",".join(quote(h) for h in legacy)
-    if lines[0] == head_line:
-        is_legacy = False
-    elif lines[0] == legacy_line:
-        is_legacy = True
-    else:
-        raise cosim.CosimError(f"{path} has the header\n  {lines[0]}\nnot the one of this sweep\n  {head_line}\n"
-                               "(another sweep's results? use another --out)")
-    rewritten, changed, s_col = [head_line], is_legacy, 2 + len(sweep_vars)
+    head_line = ",".join(quote(h) for h in head)
+    legacy_width = None  # the width of an older format's lines, or None for the current one
+    if lines[0] != head_line:
+        for old in legacy:
+            if lines[0] == ",".join(quote(h) for h in old):
+                legacy_width = len(old)
+                break
+        else:
+            raise cosim.CosimError(f"{path} has the header\n  {lines[0]}\nnot the one of this sweep\n  {head_line}\n"
+                                   "(another sweep's results? use another --out)")
+    rewritten, changed, s_col = [head_line], legacy_width is not None, 2 + len(sweep_vars)
     for ln, line in enumerate(lines[1:], start=2):
         cells = parse_csv_line(line)
         bad = cosim.CosimError(f"{path}:{ln}: not a results line of this sweep: {line}")
@@ -206,28 +187,29 @@ def read_done(path: pathlib.Path, head: list, legacy: list, pts, sweep_vars, ret
             case, s = pts[k]
         except (ValueError, IndexError):
             raise bad from None
-        if len(cells) != len(legacy if is_legacy else head) or cells[1] != case:
+        if len(cells) != (legacy_width or len(head)) or cells[1] != case:
             raise bad
         for j, v in enumerate(sweep_vars):
             want = value_text(s[v]) if v in s else ""
             if cells[2 + j] != want:
                 raise cosim.CosimError(f"{path}:{ln}: point {k} has {v} = {cells[2 + j]} in the file but {want} "
                                        "in the experiment (another sweep's results?)")
-        if is_legacy:
-            if cells[s_col] == "upright":
-                done.discard(k)  # settled or growing: the drift needs the trace, the point runs again
+        if legacy_width is not None:
+            if cells[s_col] not in ("toppled", "failed"):
+                if cells[s_col] not in ("upright", "settled", "growing"):
+                    raise bad
+                done.discard(k)  # the older test: the point runs again (the measures need the trace)
                 continue
-            if cells[s_col] not in STATUSES:
-                raise bad
-            cells[s_col + 3:s_col + 3] = ["NaN"] * 4
+            cells = cells[:s_col + 3] + ["NaN"] * len(MEASURE_COLUMNS) + cells[-1:]
         else:
             if cells[s_col] not in STATUSES:
                 raise bad
-            if cells[s_col] in ("settled", "growing"):
+            if cells[s_col] in ("upright", "swaying", "growing"):
                 try:
-                    now = decide(tuple(float(c) for c in cells[s_col + 3:s_col + 7]), forcing_lag(s))
+                    num = [float(c) for c in cells[s_col + 3:s_col + 6]]
                 except ValueError:
                     raise bad from None
+                now = outcome.decide(num[1], num[2], num[0])
                 if now != cells[s_col]:
                     cells[s_col] = now
                     changed = True
@@ -282,18 +264,18 @@ def _fmu_files(spec) -> dict:
     return paths
 
 
-def classify(r: cosim.RunResult, metric_col: int, start: float, stop: float, step: float, lag: int = 0):
-    """(status, t_end, peak |metric|, drift, error) of one run (as `classify` of src/sweep/mod.rs)."""
-    vals = [abs(row[metric_col]) for row in r.rows if not math.isnan(row[metric_col])]
-    peak = max(vals, default=0.0)
-    peak = max(peak, 0.0)
+def classify(r: cosim.RunResult, metric_col: int, start: float, stop: float, step: float, code: int = 0):
+    """(status, t_end, peak |metric|, measures, error) of one run (as `classify` of src/sweep/mod.rs)."""
+    values = [row[metric_col] for row in r.rows]
     if r.ended_early is None:
-        d = drift([row[metric_col] for row in r.rows], start, stop, step)
-        return decide(d, lag), stop, peak, d, ""
-    t, why = r.ended_early
-    if "fmi2Terminated = true" in why:
-        return "toppled", t, peak, NO_DRIFT, ""
-    return "failed", t, peak, NO_DRIFT, why
+        end, t_end, err = "reached", stop, ""
+    else:
+        t_end, why = r.ended_early
+        end, err = ("toppled", "") if "fmi2Terminated = true" in why else ("failed", why)
+    m = outcome.classify(values, start, step, code, end, t_end)
+    if m["status"] == "failed" and not err:
+        err = f"the run of {len(values)} samples is too short to classify (or not finite)"
+    return m["status"], t_end, m["peak"], measure_cells(m), err
 
 
 def _prepared(spec):
@@ -312,17 +294,22 @@ def run_points_fmpy(spec, indices) -> list[str]:
     pts = prep.points()
     metric_col = prep.record_names.index(spec["metric"])
     lines = []
+    gate, gate_from = os.environ.get("HILL_SWEEP_GATE"), int(os.environ.get("HILL_SWEEP_GATE_FROM", "0"))
     for k in indices:
+        if gate and k >= gate_from and not os.path.exists(gate):  # the test hook of the module doc
+            pathlib.Path(gate + ".waiting").touch()
+            while not os.path.exists(gate):
+                time.sleep(0.01)
         case, s = pts[k]
         values = [s.get(v, float("nan")) for v in spec["sweep_vars"]]
         try:
             r = prep.run(s)
             status, t_end, peak, d, err = classify(r, metric_col, prep.exp.get("start", 0.0), prep.exp["stop"],
-                                                   prep.exp["step"], forcing_lag(s))
+                                                   prep.exp["step"], forcing_code(s))
         except Exception as e:  # a failed point never stops the sweep
-            status, t_end, peak, d, err = "failed", NAN, NAN, NO_DRIFT, f"{type(e).__name__}: {e}"
+            status, t_end, peak, d, err = "failed", NAN, NAN, NO_MEASURES, f"{type(e).__name__}: {e}"
         lines.append(csv_line(dict(index=k, case=case, values=values, status=status, t_end=t_end,
-                                   peak_abs=peak, drift=d, error=err)))
+                                   peak_abs=peak, measures=d, error=err)))
     return lines
 
 
@@ -372,7 +359,7 @@ def run_sweep(file, out=None, scheduler=None, workers=2, engine="fmpy", chunk=No
     pts = cosim.points(exp)
     out = pathlib.Path(out) if out else ROOT / "results" / "e6" / f"{exp['name']}.csv"
     out.parent.mkdir(parents=True, exist_ok=True)
-    head, legacy = header(spec["sweep_vars"], spec["metric"]), legacy_header(spec["sweep_vars"], spec["metric"])
+    head, legacy = header(spec["sweep_vars"], spec["metric"]), legacy_headers(spec["sweep_vars"], spec["metric"])
     header_line = ",".join(quote(h) for h in head)
     wanted = list(range(len(pts))) if only is None else list(only)
     bad = [k for k in wanted if not 0 <= k < len(pts)]
@@ -403,7 +390,7 @@ def run_sweep(file, out=None, scheduler=None, workers=2, engine="fmpy", chunk=No
                 # A remote cluster gets the two scripts; local workers import them from HERE (the
                 # scheduler of an in-process cluster would re-import an uploaded module in this
                 # process, from its scratch directory).
-                for mod in ("cosim.py", "sweep.py"):
+                for mod in ("cosim.py", "outcome.py", "sweep.py"):
                     client.upload_file(str(HERE / mod))
             size = chunk or max(1, min(20, len(todo) // (max(1, n_workers) * 16)))
             chunks = [todo[i:i + size] for i in range(0, len(todo), size)]

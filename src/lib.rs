@@ -7,6 +7,7 @@ pub mod bench;
 pub mod experiments;
 pub mod figure;
 pub mod master;
+pub mod outcome;
 pub mod output;
 pub mod par;
 pub mod plot;

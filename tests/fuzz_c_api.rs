@@ -40,11 +40,12 @@ static CURRENT_OP: AtomicU64 = AtomicU64::new(0);
 static CURRENT_H: AtomicU64 = AtomicU64::new(0);
 static CURRENT_FORGED: AtomicU64 = AtomicU64::new(0);
 
-/// Abort with a description when no call returns for 60 s (HILL_FUZZ_WATCHDOG seconds; a hang is
-/// a failure too).
+/// Abort with a description when no call returns for 600 s (HILL_FUZZ_WATCHDOG seconds; a hang is
+/// a failure too). The limit is a hang detector, far above the slowest call on a loaded machine
+/// (a call takes milliseconds), so that the test does not depend on the machine's speed.
 fn watchdog(id: &'static str) -> std::sync::mpsc::Sender<()> {
     let (tx, rx) = std::sync::mpsc::channel::<()>();
-    let secs = env_u64("HILL_FUZZ_WATCHDOG", 60);
+    let secs = env_u64("HILL_FUZZ_WATCHDOG", 600);
     std::thread::spawn(move || {
         let mut last = u64::MAX;
         loop {

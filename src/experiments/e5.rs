@@ -190,7 +190,7 @@ pub struct CaseResult {
     /// The first [`STOP`] s of the co-simulation (the 20 s window of the table and the traces).
     pub cosim: Trace,
     pub reference: Trace,
-    /// The whole co-simulation of [`super::e5_status::LONG_STOP`] s.
+    /// The whole co-simulation of [`crate::outcome::LONG_STOP`] s.
     pub long: Long,
 }
 
@@ -260,7 +260,7 @@ enum Run {
 
 /// Run all 18 cases (co-simulation through the FMUs, and the reference), on all cores: the 18
 /// co-simulations share one [`Prepared`] per experiment file, each run with its own instances.
-/// The co-simulations run to [`super::e5_status::LONG_STOP`] (the files' stop time raised in
+/// The co-simulations run to [`crate::outcome::LONG_STOP`] (the files' stop time raised in
 /// memory; the first [`STOP`] s are the rows a run to STOP records), the references to STOP.
 pub fn simulate(
     root: &Path,
@@ -273,7 +273,7 @@ pub fn simulate(
         .iter()
         .map(|&a| {
             let mut loaded = Loaded::from_file(&experiment_path(root, a))?;
-            loaded.exp.stop = super::e5_status::LONG_STOP;
+            loaded.exp.stop = crate::outcome::LONG_STOP;
             Prepared::new(loaded, fmu_dir)
         })
         .collect::<Result<Vec<_>>>()?;
@@ -618,7 +618,7 @@ pub fn run(
     let tilts = crate::par::map(&PERTURBATIONS, |&(pert, _)| {
         let mut tilt = stance::e5_setup(Actuator::Torque, ControllerMode::None, pert, &cal);
         tilt.pendulum.theta_start = TILT_DEG.to_radians();
-        stance::in_process(&tilt, super::e5_status::LONG_STOP, STEP, true)
+        stance::in_process(&tilt, crate::outcome::LONG_STOP, STEP, true)
     })
     .into_iter()
     .collect::<Result<Vec<Trace>>>()?;
@@ -685,8 +685,8 @@ pub fn run(
     write_atomic(out, "e5_status.csv", &scsv.into_bytes())?;
     let _ = writeln!(
         md,
-        "\n### Claims 3-5 by stability ({} s runs)\n\nCriterion: {}. The simulated status is `settled`, `growing` or `toppled` (`src/experiments/e5_status.rs`); the residual is beta(t) - beta(t - T), T = 1 s (ramp, 1 Hz) or 10 s (0.1 Hz), the part of the response that does not repeat with the forcing. The torque generator without feedback is simulated exactly upright, where it never moves (`settled` at the unstable equilibrium; the linear verdict decides).\n\n{table}",
-        super::e5_status::LONG_STOP,
+        "\n### Claims 3-5 by stability ({} s runs)\n\nCriterion: {}. The simulated status is `upright`, `swaying`, `growing`, `toppled` or `failed` (`src/outcome.rs`): growing when the residual beta(t) - beta(t - T) (T = 1 s for the ramp and 1 Hz, 10 s for 0.1 Hz: the part of the response that does not repeat with the forcing) grows by more than 5 % from the window before the last 10 s to the last 10 s, else upright when the peak |beta| of the last 10 s is within 5 deg of the foot, swaying beyond. The torque generator without feedback is simulated exactly upright, where it never moves (`upright` at the unstable equilibrium; the linear verdict decides).\n\n{table}",
+        crate::outcome::LONG_STOP,
         super::e5_verdict::CRITERION
     );
     let dc = decided.claims;
@@ -704,7 +704,7 @@ pub fn run(
         yes(c.c5)
     );
     super::e5_fig4::write(out, &results, &tilts, &cal)?;
-    let _ = writeln!(md, "\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", super::e5_status::LONG_STOP);
+    let _ = writeln!(md, "\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", crate::outcome::LONG_STOP);
     write_atomic(out, "e5_fig4.md", md.as_bytes())?;
     let mono_md = super::e5_mono::section(&results, &monos);
     Ok((md, cal, c, rob, decided, mono_md))

@@ -11,12 +11,12 @@
 //! Per choice and mode the muscle loop's linear verdict is computed; only the linearly stable
 //! loops are simulated (in-process, the FMUs' coupling, all three perturbations), as a linearly
 //! unstable loop is not stable whatever its run gives; until decided: [`SHORT_STOP`] s, and
-//! [`super::e5_status::LONG_STOP`] s when the short run is not clearly decided. The
+//! [`crate::outcome::LONG_STOP`] s when the short run is not clearly decided. The
 //! torque generator does not depend on the calibration: its judged cases are E5's.
 
 use super::e5::{Claims, MARGIN, MODES, PERTURBATIONS, STEP};
-use super::e5_status::{Classified, Status, LONG_STOP};
 use super::e5_verdict::{self, Decided};
+use crate::outcome::{classify_times, Measures as Classified, Status, LONG_STOP};
 use crate::output::Csv;
 use crate::stance::{self, Actuator, Calibration, Setup};
 use anyhow::{anyhow, Result};
@@ -60,7 +60,9 @@ pub const SHORT_STOP: f64 = 30.0;
 fn clear(c: &Classified) -> bool {
     match c.status {
         Status::Toppled => true,
-        Status::Settled => c.late < 0.5 * c.early || c.early < super::e5_status::FLOOR,
+        Status::Upright | Status::Swaying => {
+            c.late < 0.5 * c.early || c.early < crate::outcome::FLOOR
+        }
         Status::Growing | Status::Failed => false,
     }
 }
@@ -118,20 +120,15 @@ pub fn judge(cals: &[(Calibration, bool)], e5: &Decided) -> Result<Vec<Choice>> 
     let runs = crate::par::map(&uniq, |&k| {
         let (_, _, p) = sim_jobs[k];
         let s = setup(&sim_jobs[k]);
-        let lag = super::e5_status::lag(PERTURBATIONS[p].0);
+        let pert = PERTURBATIONS[p].0;
         // Until decided: SHORT_STOP s first; the long run when that is not clear.
         let tr = stance::in_process(&s, SHORT_STOP, STEP, true)?;
-        let short = super::e5_status::classify(&tr.t, &tr.beta, tr.toppled_at, lag);
+        let short = classify_times(&tr.t, &tr.beta, tr.toppled_at, pert);
         if clear(&short) {
             return Ok(short);
         }
         let tr = stance::in_process(&s, LONG_STOP, STEP, true)?;
-        Ok(super::e5_status::classify(
-            &tr.t,
-            &tr.beta,
-            tr.toppled_at,
-            lag,
-        ))
+        Ok(classify_times(&tr.t, &tr.beta, tr.toppled_at, pert))
     })
     .into_iter()
     .collect::<Result<Vec<_>>>()?;

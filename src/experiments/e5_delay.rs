@@ -10,10 +10,10 @@
 //! at half their critical delay and 0.05 s beyond it, ramp, [`LONG_STOP`] s through the FMUs.
 
 use super::e5::experiment_path;
-use super::e5_status::{classify, lag, Status, LONG_STOP};
 use super::e5_verdict::pendulum_of;
 use crate::figure::{self, Layout, Plot, Style, Trace};
 use crate::master::{Loaded, Prepared, Value};
+use crate::outcome::{classify_times, Status, LONG_STOP};
 use crate::output::{write_atomic, Csv};
 use crate::plot::COLORS;
 use crate::stability::delay::{controller, critical_delay, is_stable, Plant};
@@ -371,7 +371,7 @@ fn spot_checks(
             .column("pendulum.beta")
             .ok_or_else(|| anyhow!("pendulum.beta not recorded"))?;
         let toppled = r.ended_early.as_ref().map(|(t, _)| *t);
-        let s = classify(&r.times, &beta, toppled, lag(Perturbation::Ramp));
+        let s = classify_times(&r.times, &beta, toppled, Perturbation::Ramp);
         let lin = super::e5_verdict::linear(a, mode, cal, d)?.stable();
         Ok((lin, s.status, s.toppled_at))
     });
@@ -389,9 +389,9 @@ fn spot_checks(
     for (&(li, d), r) in jobs.iter().zip(results) {
         let (lin, status, toppled) = r?;
         let (a, _, name) = LOOPS[li];
-        let same = lin == (status == Status::Settled);
+        let same = lin == status.stands();
         agree += usize::from(same);
-        let sim = toppled.map_or(status.name().to_string(), |t| {
+        let sim = toppled.map_or(status.as_str().to_string(), |t| {
             format!("toppled at {t:.2} s")
         });
         let _ = writeln!(

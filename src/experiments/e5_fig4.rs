@@ -4,8 +4,8 @@
 //! also from a small tilt (it never moves from exactly upright).
 
 use super::e5::{CaseResult, MODES, PERTURBATIONS, TILT_DEG};
-use super::e5_status::LONG_STOP;
 use crate::figure::{self, clip, Layout, Plot, Style};
+use crate::outcome::LONG_STOP;
 use crate::plot::COLORS;
 use crate::stance::{Actuator, Calibration, Trace};
 use anyhow::Result;

@@ -4,8 +4,8 @@
 //! - its linearization at the upright is asymptotically stable: the rightmost characteristic root
 //!   has a negative real part ([`crate::stability`]; for the muscle pair on every branch
 //!   combination of the force-velocity kink, the worst root decides), and
-//! - the simulated run of [`super::e5_status::LONG_STOP`] s is `settled`
-//!   ([`super::e5_status::classify`]).
+//! - the simulated run of [`crate::outcome::LONG_STOP`] s stands (`upright` or `swaying`,
+//!   [`crate::outcome::classify`]).
 //!
 //! [`better`]: a is better than b when a is stable and b is not, or both are stable and a has the
 //! smaller peak |beta| over the long run. A toppled or growing loop is never better, also not
@@ -16,7 +16,7 @@
 //! - Claim 5 holds when with PID the torque generator is better than the muscle pair for all three.
 
 use super::e5::Claims;
-use super::e5_status::{classify, lag, Classified, Status, LONG_STOP};
+use crate::outcome::{classify_times, Measures as Classified, Status, LONG_STOP};
 use crate::output::Csv;
 use crate::stability::report::format_root;
 use crate::stability::{self, Options, C64};
@@ -108,9 +108,9 @@ pub struct Judged {
 }
 
 impl Judged {
-    /// Linearly stable and simulated `settled` (module doc).
+    /// Linearly stable and simulated standing, `upright` or `swaying` (module doc).
     pub fn stable(&self) -> bool {
-        self.linear.stable() && self.sim.is_some_and(|s| s.status == Status::Settled)
+        self.linear.stable() && self.sim.is_some_and(|s| s.status.stands())
     }
 
     /// "stable", or what fails: "linearly unstable", "toppled at 12.3 s", "growing" (both if both).
@@ -124,8 +124,8 @@ impl Judged {
         }
         match self.sim.map(|s| (s.status, s.toppled_at)) {
             Some((Status::Toppled, Some(t))) => why.push(format!("toppled at {t:.1} s")),
-            Some((Status::Settled, _)) => why.push("settled in simulation".into()),
-            Some((s, _)) => why.push(s.name().into()),
+            Some((s, _)) if s.stands() => why.push(format!("{} in simulation", s.as_str())),
+            Some((s, _)) => why.push(s.as_str().into()),
             None => why.push("not simulated".into()),
         }
         why.join(", ")
@@ -252,9 +252,9 @@ pub fn decide_with(
     Ok(Decided { cases, claims: c })
 }
 
-/// The status of a long co-simulation (module doc of [`super::e5_status`]).
+/// The status of a long co-simulation ([`crate::outcome`]).
 pub fn classify_long(long: &super::e5::Long, p: &str) -> Classified {
-    classify(&long.t, &long.beta, long.toppled_at, lag(perturbation(p)))
+    classify_times(&long.t, &long.beta, long.toppled_at, perturbation(p))
 }
 
 fn deg(x: f64) -> String {
@@ -294,7 +294,7 @@ pub fn table(d: &Decided) -> (String, Csv) {
         let sim = j.sim;
         let status = sim.map_or("not simulated".to_string(), |s| match s.toppled_at {
             Some(t) => format!("toppled at {t:.2} s"),
-            None => s.status.name().to_string(),
+            None => s.status.as_str().to_string(),
         });
         let f = |g: fn(&Classified) -> f64| sim.map_or(f64::NAN, |s| g(&s));
         let _ = writeln!(
@@ -324,7 +324,7 @@ pub fn table(d: &Decided) -> (String, Csv) {
             format!("{:.6}", l.root.im.abs()),
             l.branch.into(),
             l.stable().to_string(),
-            sim.map_or("not_simulated", |s| s.status.name()).into(),
+            sim.map_or("not_simulated", |s| s.status.as_str()).into(),
             sim.and_then(|s| s.toppled_at)
                 .map_or(String::new(), |t| format!("{t:.3}")),
             format!("{:.6e}", f(|s| s.early).to_degrees()),
@@ -390,6 +390,7 @@ mod tests {
                 rate: -0.01,
                 toppled_at: (status == Status::Toppled).then_some(5.0),
                 peak,
+                ..Classified::new(status)
             }),
         }
     }
@@ -400,13 +401,13 @@ mod tests {
         let early = judged(0.5, Status::Toppled, 0.5);
         assert!(!better(&late, &early), "toppling later is not better");
         let growing = judged(0.1, Status::Growing, 0.01);
-        let stable = judged(-0.1, Status::Settled, 0.2);
+        let stable = judged(-0.1, Status::Upright, 0.2);
         assert!(!better(&growing, &stable) && better(&stable, &growing));
-        // Settled in simulation but linearly unstable (e.g. exactly upright): not stable.
-        let upright = judged(3.2, Status::Settled, 0.0);
+        // Upright in simulation but linearly unstable (e.g. exactly upright): not stable.
+        let upright = judged(3.2, Status::Upright, 0.0);
         assert!(!upright.stable() && better(&stable, &upright));
         // Two stable loops: the smaller peak wins.
-        let small = judged(-0.01, Status::Settled, 0.1);
+        let small = judged(-0.01, Status::Upright, 0.1);
         assert!(better(&small, &stable) && !better(&stable, &small));
     }
 }

@@ -9,7 +9,6 @@ pub mod e5_calgrid;
 pub mod e5_delay;
 pub mod e5_fig4;
 pub mod e5_mono;
-pub mod e5_status;
 pub mod e5_verdict;
 pub mod figures;
 pub mod muscle_curves;

@@ -1,53 +1,29 @@
 //! The E6 gain maps with theory on them (docs/experiments.md, E6): the linear verdict of every
 //! Kp x Kd cell of `experiments/e6_gains_<actuator>.json` (each plane: PD with Ki = 0, PID with
 //! the paper's Ki) at the experiment's own start values (delay, u0, stim_gain, r_moment, l_MTC0),
-//! and, per map, plane and perturbation, how many cells the simulation (`settled` or not,
-//! [`crate::sweep::status`]) and the linear chart (stable or not) agree on.
+//! the linear frequency response to the foot at the two sines ([`super::response`]), and
+//! ([`super::e6agree`]) per map, plane and perturbation how many cells the simulation's stance
+//! outcome ([`crate::outcome`]) and the linear chart agree on, and how the simulated steady sway of
+//! the linearly stable cells compares with the frequency response's prediction.
 //!
 //! - Torque cells: the rightmost root of the torque loop. Muscle cells: the loop linearized on
 //!   each side of the force-velocity kink ([`super::muscle_loop`]: both concentric, both
 //!   eccentric, mixed); a cell is **linearly stable only if every branch combination is**
 //!   (concentric and eccentric and mixed, the worst root decides). Marginal counts as not stable.
-//! - Where they differ, each cell gets one reason, tried in this order:
-//!   1. `finite horizon`: |Re s| < [`HORIZON_FACTOR`] / T (T the run's length; 0.25 1/s for
-//!      20 s): the mode changes by less than e^5 (about 150) over the run, so a mode that the
-//!      start excites much less than the decaying transient stays hidden for the 20 s (spot
-//!      check: the torque PD loop at Kp 500, Kd 725, Re s = 0.107 1/s, settles by the drift test
-//!      at 20 s and topples at 44 s of a 60 s run), and a slow decay under the 0.1 Hz
-//!      forcing is not yet visible with the 10 s lag.
-//!   2. `not excited` (linear unstable, simulated settled, a late drift at the floor of
-//!      [`crate::sweep::status::FLOOR`]): the run stays on its forced trajectory; the perturbation (a foot rotation) does not act on the unstable
-//!      mode, e.g. the torque loop without gains, which stays at theta = 0 for ever.
-//!   3. `kink` (muscles, linear unstable, simulated settled, some branch combination stable):
-//!      the nonlinear loop switches between the branches; the worst-branch verdict is
-//!      conservative.
-//!   4. `entrained` (linear unstable, simulated settled under the 1 Hz or 0.1 Hz sine, peak
-//!      |beta| above [`ENTRAINED_PEAK`]): the upright is unstable, and the large nonlinear
-//!      (stimulation-clipped) oscillation locks to the forcing period, a periodic response the
-//!      drift test counts as settled (the perturbation's forcing).
-//!   5. `nonlinearity` otherwise: the 1 deg perturbation drives the loop beyond its linear range
-//!      (stimulation clipped at 0 once |control| exceeds u0 / stim_gain, sin theta, the topple
-//!      angle), a linearly stable loop grows to a limit cycle or topples, or a linearly unstable
-//!      one settles on a forced response.
+//!   The frequency response of a muscle cell is that of the mixed combination (under a sine one
+//!   muscle shortens while the other lengthens).
 
-use super::{muscle_loop, torque_loop, Options, Verdict};
+use super::{loops, muscle_loop, response, torque_loop, Options, Verdict, C64};
 use crate::master::{Loaded, Value};
 use crate::output::{write_atomic, Csv};
-use crate::sweep::{self, Status};
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use hill_physics::delay_pid::{AntiWindup, ControllerMode, DelayPidParams};
-use hill_physics::muscle::MuscleParams;
+use hill_physics::muscle::{Branch, MuscleParams};
 use hill_physics::pendulum::PendulumParams;
-use std::collections::BTreeMap;
-use std::fmt::Write;
 use std::path::Path;
 
-/// Peak |beta| (rad, 5 deg) above which a settled run of a linearly unstable loop under a sine
-/// perturbation counts as `entrained` (module doc).
-pub const ENTRAINED_PEAK: f64 = 5.0 * std::f64::consts::PI / 180.0;
-
-/// |Re s| T below which a difference counts as `finite horizon` (module doc).
-pub const HORIZON_FACTOR: f64 = 5.0;
+/// The sine frequencies of (P2) (Hz), in the order of [`Cell::response`].
+pub const SINES: [f64; 2] = [1.0, 0.1];
 
 /// The two E6 gain maps: (actuator, experiment file stem).
 pub const MAPS: [(&str, &str); 2] = [
@@ -78,6 +54,9 @@ pub struct Cell {
     pub abscissa: f64,
     /// Muscles: the abscissae of the concentric, eccentric and mixed combinations.
     pub branches: Option<[f64; 3]>,
+    /// beta / alpha of the linear loop at the sines of [`SINES`] (muscles: the mixed
+    /// combination; NaN where the loop has a root on the imaginary axis there).
+    pub response: [C64; 2],
 }
 
 impl Cell {
@@ -171,8 +150,25 @@ impl Setup {
             kd,
             ..self.base
         };
+        let m = MuscleParams::default();
+        let dde = if self.muscles {
+            loops::muscle_dde(
+                &self.pendulum,
+                &m,
+                &c,
+                opt.derivative,
+                Branch::Concentric,
+                Branch::Eccentric,
+            )?
+        } else {
+            loops::torque_dde(&self.pendulum, &c, opt.derivative)?
+        };
+        let response = SINES.map(|f| {
+            response::foot_response(&dde, &self.pendulum, std::f64::consts::TAU * f)
+                .unwrap_or(C64::new(f64::NAN, f64::NAN))
+        });
         if self.muscles {
-            let s = muscle_loop(&self.pendulum, &MuscleParams::default(), &c, opt)?;
+            let s = muscle_loop(&self.pendulum, &m, &c, opt)?;
             Ok(Cell {
                 ki,
                 kp,
@@ -183,6 +179,7 @@ impl Setup {
                     s.eccentric.abscissa(),
                     s.mixed.abscissa(),
                 ]),
+                response,
             })
         } else {
             Ok(Cell {
@@ -191,6 +188,7 @@ impl Setup {
                 kd,
                 abscissa: torque_loop(&self.pendulum, &c, opt)?.abscissa(),
                 branches: None,
+                response,
             })
         }
     }
@@ -208,6 +206,10 @@ pub fn write_linear(dir: &Path, actuator: &str, s: &Setup, cells: &[Cell]) -> Re
         "abscissa_concentric",
         "abscissa_eccentric",
         "abscissa_mixed",
+        "gain_1Hz",
+        "phase_1Hz_deg",
+        "gain_0.1Hz",
+        "phase_0.1Hz_deg",
     ]);
     for c in cells {
         let plane = s
@@ -229,260 +231,39 @@ pub fn write_linear(dir: &Path, actuator: &str, s: &Setup, cells: &[Cell]) -> Re
             b(0),
             b(1),
             b(2),
+            format!("{:.6e}", c.response[0].norm()),
+            format!("{:.4}", c.response[0].arg().to_degrees()),
+            format!("{:.6e}", c.response[1].norm()),
+            format!("{:.4}", c.response[1].arg().to_degrees()),
         ]);
     }
     write_atomic(dir, &format!("e6_linear_{actuator}.csv"), &csv.into_bytes())?;
     Ok(())
 }
 
-/// The counts of one map, plane and perturbation.
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Agreement {
-    pub cells: usize,
-    pub stable_settled: usize,
-    pub unstable_growing: usize,
-    pub unstable_toppled: usize,
-    pub stable_growing: usize,
-    pub stable_toppled: usize,
-    pub unstable_settled: usize,
-    pub failed: usize,
-    /// Disagreements by reason (module doc).
-    pub reasons: BTreeMap<&'static str, usize>,
-}
-
-impl Agreement {
-    pub fn agree(&self) -> usize {
-        self.stable_settled + self.unstable_growing + self.unstable_toppled
-    }
-}
-
-/// How a simulated cell ended, for [`reason`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Run {
-    pub status: Status,
-    /// The smaller late drift of the two lags (rad).
-    pub drift_late: f64,
-    pub peak: f64,
-    /// Under a sine perturbation (1 Hz or 0.1 Hz).
-    pub sine: bool,
-}
-
-/// The reason of a disagreement (module doc).
-pub fn reason(c: &Cell, run: &Run, horizon: f64) -> &'static str {
-    let Run {
-        status,
-        drift_late,
-        peak,
-        sine,
-    } = *run;
-    if c.abscissa.abs() * horizon < HORIZON_FACTOR {
-        "finite horizon"
-    } else if status == Status::Settled && !c.stable() && drift_late <= sweep::status::FLOOR {
-        "not excited"
-    } else if status == Status::Settled
-        && c.branches
-            .is_some_and(|b| b.iter().any(|&x| Verdict::of(x) == Verdict::Stable))
-    {
-        "kink"
-    } else if status == Status::Settled && !c.stable() && sine && peak > ENTRAINED_PEAK {
-        "entrained"
-    } else {
-        "nonlinearity"
-    }
-}
-
-/// Compare the simulated map `sim_csv` (written by `hill sweep`) with the linear cells.
-/// Returns (plane, perturbation) -> counts.
-pub fn agreement(
-    s: &Setup,
-    cells: &[Cell],
-    sim_csv: &Path,
-    horizon: f64,
-) -> Result<BTreeMap<(String, String), Agreement>> {
-    let key = |ki: f64, kp: f64, kd: f64| (ki.to_bits(), kp.to_bits(), kd.to_bits());
-    let lin: BTreeMap<_, &Cell> = cells.iter().map(|c| (key(c.ki, c.kp, c.kd), c)).collect();
-    let (head, rows) = sweep::read_results(sim_csv)?;
-    let col = |n: &str| {
-        head.iter()
-            .position(|h| h == n)
-            .ok_or_else(|| anyhow!("{}: no column {n}", sim_csv.display()))
-    };
-    let (c_case, c_kp, c_kd, c_st, c_dl, c_pk) = (
-        col("case")?,
-        col("ctrl.Kp")?,
-        col("ctrl.Kd")?,
-        col("status")?,
-        col("drift_1s_late")?,
-        col("peak_abs_pendulum.beta")?,
-    );
-    let mut out: BTreeMap<(String, String), Agreement> = BTreeMap::new();
-    for cells_row in rows.values() {
-        let get = |j: usize| cells_row.get(j).map(String::as_str).unwrap_or_default();
-        let (plane, pert) = get(c_case)
-            .split_once(" | ")
-            .ok_or_else(|| anyhow!("case {} is not \"plane | perturbation\"", get(c_case)))?;
-        let ki = s
-            .planes
-            .iter()
-            .find(|p| p.0 == plane)
-            .map(|p| p.1)
-            .ok_or_else(|| anyhow!("no plane {plane}"))?;
-        let num = |j: usize| get(j).parse::<f64>().with_context(|| get(j).to_string());
-        let (kp, kd) = (num(c_kp)?, num(c_kd)?);
-        let c = lin
-            .get(&key(ki, kp, kd))
-            .ok_or_else(|| anyhow!("no linear cell at Ki {ki}, Kp {kp}, Kd {kd}"))?;
-        let status =
-            Status::parse(get(c_st)).ok_or_else(|| anyhow!("status {} (old file?)", get(c_st)))?;
-        let a = out
-            .entry((plane.to_string(), pert.to_string()))
-            .or_default();
-        a.cells += 1;
-        let mut disagree = true;
-        match (c.stable(), status) {
-            (_, Status::Failed) => {
-                a.failed += 1;
-                disagree = false;
-            }
-            (true, Status::Settled) => {
-                a.stable_settled += 1;
-                disagree = false;
-            }
-            (false, Status::Growing) => {
-                a.unstable_growing += 1;
-                disagree = false;
-            }
-            (false, Status::Toppled) => {
-                a.unstable_toppled += 1;
-                disagree = false;
-            }
-            (true, Status::Growing) => a.stable_growing += 1,
-            (true, Status::Toppled) => a.stable_toppled += 1,
-            (false, Status::Settled) => a.unstable_settled += 1,
-        }
-        if disagree {
-            // Either lag's late drift at the floor: the run never left its forced trajectory.
-            let run = Run {
-                status,
-                drift_late: num(c_dl)
-                    .unwrap_or(f64::NAN)
-                    .min(num(c_dl + 2).unwrap_or(f64::NAN)),
-                peak: num(c_pk).unwrap_or(f64::NAN),
-                sine: pert.contains("Hz"),
-            };
-            *a.reasons.entry(reason(c, &run, horizon)).or_default() += 1;
-        }
-    }
-    Ok(out)
-}
-
-const REASONS: [&str; 5] = [
-    "finite horizon",
-    "not excited",
-    "kink",
-    "entrained",
-    "nonlinearity",
-];
-
 /// Compute the linear maps of both E6 gain maps (from `root/experiments`), compare them with the
 /// simulated maps in `dir` (`e6_gains_<actuator>.csv`, where present), and write
-/// `e6_linear_<actuator>.csv`, `e6_agreement.csv` and `e6_agreement.md` into `dir`. Returns the
-/// Markdown.
+/// `e6_linear_<actuator>.csv`, `e6_sway_<actuator>.csv`, `e6_agreement.csv` and
+/// `e6_agreement.md` into `dir` ([`super::e6agree`]). Returns the Markdown.
 pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
-    let mut csv = Csv::new(&[
-        "map",
-        "plane",
-        "perturbation",
-        "cells",
-        "agree",
-        "stable_settled",
-        "unstable_growing",
-        "unstable_toppled",
-        "stable_growing",
-        "stable_toppled",
-        "unstable_settled",
-        "failed",
-        "finite_horizon",
-        "not_excited",
-        "kink",
-        "entrained",
-        "nonlinearity",
-    ]);
-    let mut md = String::new();
-    writeln!(
-        md,
-        "## E6: simulated maps against the linear stability chart\n\n\
-         Per cell of the Kp x Kd gain maps: the simulation's status (settled: the drift \
-         |beta(t) - beta(t - L)|, L the forcing period 1 s or 10 s, decays from the window 10-15 s to 15-20 s; otherwise growing, \
-         or toppled) against the linear verdict at the upright (rightmost characteristic root; \
-         muscles: stable only if the concentric, the eccentric and the mixed branch combination \
-         of the force-velocity kink all are). Agree = stable and settled, or unstable and \
-         growing / toppled. Reasons of the differences (src/stability/e6maps.rs): finite horizon \
-         (|Re s| < 5 / 20 s), not excited (the run never leaves its forced trajectory), kink (some \
-         branch stable, the loop settles), entrained (upright unstable, a large clipped oscillation \
-         locked to the sine perturbation's period reads as settled), nonlinearity (clipping, \
-         amplitude, topple angle).\n"
-    )?;
-    writeln!(md, "| map | plane | perturbation | agree / cells | stable: settled / growing / toppled | unstable: settled / growing / toppled | reasons of the differences |")?;
-    writeln!(md, "|---|---|---|---|---|---|---|")?;
+    let mut maps = Vec::new();
     for (act, stem) in MAPS {
-        let s = Setup::from_file(&root.join(format!("experiments/{stem}.json")))?;
+        let file = root.join(format!("experiments/{stem}.json"));
+        let s = Setup::from_file(&file)?;
         let cells = s.cells(opt)?;
         write_linear(dir, act, &s, &cells)?;
         let sim = dir.join(format!("{stem}.csv"));
-        if !sim.exists() {
-            writeln!(
-                md,
-                "| {act} | - | - | no simulated map ({stem}.csv) | | | |"
-            )?;
-            continue;
-        }
-        let horizon = Loaded::from_file(&root.join(format!("experiments/{stem}.json")))
-            .map(|l| l.exp.stop - l.exp.start)?;
-        for ((plane, pert), a) in agreement(&s, &cells, &sim, horizon)? {
-            let why: Vec<String> = REASONS
-                .iter()
-                .filter_map(|r| a.reasons.get(r).map(|n| format!("{r} {n}")))
-                .collect();
-            writeln!(
-                md,
-                "| {act} | {plane} | {pert} | {} / {} | {} / {} / {} | {} / {} / {} | {} |",
-                a.agree(),
-                a.cells,
-                a.stable_settled,
-                a.stable_growing,
-                a.stable_toppled,
-                a.unstable_settled,
-                a.unstable_growing,
-                a.unstable_toppled,
-                if why.is_empty() {
-                    "-".to_string()
-                } else {
-                    why.join(", ")
-                }
-            )?;
-            let r = |k: &str| a.reasons.get(k).copied().unwrap_or(0).to_string();
-            csv.row(&[
-                act.to_string(),
-                plane.clone(),
-                pert.clone(),
-                a.cells.to_string(),
-                a.agree().to_string(),
-                a.stable_settled.to_string(),
-                a.unstable_growing.to_string(),
-                a.unstable_toppled.to_string(),
-                a.stable_growing.to_string(),
-                a.stable_toppled.to_string(),
-                a.unstable_settled.to_string(),
-                a.failed.to_string(),
-                r("finite horizon"),
-                r("not excited"),
-                r("kink"),
-                r("entrained"),
-                r("nonlinearity"),
-            ]);
-        }
+        let horizon = Loaded::from_file(&file).map(|l| l.exp.stop - l.exp.start)?;
+        let found = if sim.exists() {
+            let (rows, sway) = super::e6agree::agreement(&s, &cells, &sim, horizon)?;
+            super::e6agree::write_sway(dir, act, &sway)?;
+            Some(rows)
+        } else {
+            None
+        };
+        maps.push((act, stem, horizon, found));
     }
+    let (md, csv) = super::e6agree::tables(&maps);
     write_atomic(dir, "e6_agreement.csv", &csv.into_bytes())?;
     write_atomic(dir, "e6_agreement.md", md.as_bytes())?;
     Ok(md)

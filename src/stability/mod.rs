@@ -40,10 +40,12 @@
 pub mod collocation;
 pub mod dde;
 pub mod delay;
+pub mod e6agree;
 pub mod e6maps;
 pub mod loops;
 pub mod muscle_lin;
 pub mod report;
+pub mod response;
 pub mod scan;
 #[cfg(test)]
 mod tests;

@@ -5,29 +5,32 @@
 //! Each finished point is appended at once as one line of a CSV results file, keyed by the point
 //! index, so an interrupted sweep restarted on the same file skips the points already there
 //! (resume). Columns: `index`, `case`, one per sweep variable, `status`, `t_end`,
-//! `peak_abs_<metric>`, `drift_1s_early`, `drift_1s_late`, `drift_10s_early`, `drift_10s_late`,
-//! `error`:
+//! `peak_abs_<metric>`, then the measures of [`crate::outcome`] ([`MEASURE_COLUMNS`]):
+//! `peak_late`, `residual_early`, `residual_late`, `steady_amplitude`, `steady_phase`,
+//! `time_within_limit`, and `error`:
 //!
-//! - `status`: `settled` or `growing` (the run reached the stop time; which one by the drift
-//!   test of [`status`]), `toppled` (an FMU ended the run with fmi2Discard + fmi2Terminated, or with FMI
-//!   3.0 terminateSimulation, e.g. the pendulum passing its topple angle; `t_end` is when), `failed` (the run returned an
-//!   error, e.g. a bad parameter refused by an FMU, or an FMU discarded a step without
-//!   terminating; `error` says why). A failed point does not stop the sweep.
-//! - `peak_abs_<metric>`: max |metric| over the recorded communication points (metric: the first
-//!   recorded variable unless given).
-//! - `drift_<L>_early`, `drift_<L>_late`: the peaks of |metric(t) - metric(t - L)| (L = 1 s,
-//!   10 s) in the two windows of [`status`] (NaN for toppled and failed runs).
+//! - `status`: the stance outcome of [`crate::outcome`] (the one definition): `upright`,
+//!   `swaying` or `growing` (the run reached the stop time), `toppled` (an FMU ended the run with
+//!   fmi2Discard + fmi2Terminated, or with FMI 3.0 terminateSimulation, e.g. the pendulum
+//!   passing its topple angle; `t_end` is when), `failed` (the run returned an error, e.g. a bad
+//!   parameter refused by an FMU, or an FMU discarded a step without terminating, or the run is
+//!   too short to classify; `error` says why). A failed point does not stop the sweep. The
+//!   forcing is the point's `pendulum.perturbation`; the metric must be beta (rad).
+//! - `t_end`: the time upright (the stop time, or when the run ended); `peak_abs_<metric>`:
+//!   max |metric| over the run; `peak_late`: over the late window; `residual_*`: the peaks of
+//!   |metric(t) - metric(t - T)| over the two windows; `steady_*`: the steady sway under the
+//!   sines (rad; NaN otherwise); `time_within_limit`: the first time |metric| exceeded the sway
+//!   limit (else `t_end`).
 //!
-//! Resuming recomputes the status of every line from its columns with the current test
-//! ([`status::decide`]) and rewrites the file when one changed. A file of the older format
-//! (status `upright` / `toppled` / `failed`, no drift columns) is converted: its toppled and
-//! failed lines are kept, its `upright` points are run again (the drift needs the trace).
+//! Resuming recomputes the status of every upright / swaying / growing line from its columns
+//! ([`crate::outcome::decide`]) and rewrites the file when one changed. A file of an older
+//! format (the `upright` / `toppled` / `failed` files without drift columns, or the `settled` /
+//! `growing` files with the `drift_*` columns) is converted: its toppled and failed lines are
+//! kept (their measures NaN), its other points are run again (the measures need the trace).
 //!
 //! A copy of the experiment file is kept as `<out>.experiment.json`; resuming with a changed file
 //! (e.g. another stop time) is refused. The Dask sweep of `scripts/sweep.py` writes the same file
 //! format, so either can resume the other.
-
-pub mod status;
 
 use crate::master::experiment::split;
 use crate::master::{Loaded, Prepared, RunResult, Value};
@@ -39,7 +42,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::mpsc;
 use std::time::Instant;
 
-pub use status::{Drift, Status};
+pub use crate::outcome::Status;
+use crate::outcome::{self, Forcing, Measures};
 
 /// Options of [`run`].
 #[derive(Debug, Clone, Default)]
@@ -64,8 +68,30 @@ pub struct Outcome {
     pub status: Status,
     pub t_end: f64,
     pub peak_abs: f64,
-    pub drift: Drift,
+    /// [`MEASURE_COLUMNS`] in order.
+    pub measures: [f64; 6],
     pub error: String,
+}
+
+/// The CSV columns of the measures, after `peak_abs_<metric>` (module doc).
+pub const MEASURE_COLUMNS: [&str; 6] = [
+    "peak_late",
+    "residual_early",
+    "residual_late",
+    "steady_amplitude",
+    "steady_phase",
+    "time_within_limit",
+];
+
+/// No measures (a failed or toppled run of an older file).
+pub const NO_MEASURES: [f64; 6] = [f64::NAN; 6];
+
+/// The measure columns of `m` (module doc).
+pub fn measure_cells(m: &Measures) -> [f64; 6] {
+    let (a, p) = m
+        .steady
+        .map_or((f64::NAN, f64::NAN), |s| (s.amplitude, s.phase));
+    [m.late_peak, m.early, m.late, a, p, m.time_within_limit]
 }
 
 /// Summary of a sweep run.
@@ -137,17 +163,30 @@ pub fn header(sweep_vars: &[String], metric: &str) -> Vec<String> {
         "t_end".to_string(),
         format!("peak_abs_{metric}"),
     ]);
-    h.extend(status::DRIFT_COLUMNS.iter().map(|c| c.to_string()));
+    h.extend(MEASURE_COLUMNS.iter().map(|c| c.to_string()));
     h.extend(["error".to_string()]);
     h
 }
 
-/// The header of the older results files (before the drift columns), converted on resume.
-fn legacy_header(sweep_vars: &[String], metric: &str) -> Vec<String> {
-    header(sweep_vars, metric)
+/// The drift columns of the `settled` / `growing` files.
+const DRIFT_COLUMNS: [&str; 4] = [
+    "drift_1s_early",
+    "drift_1s_late",
+    "drift_10s_early",
+    "drift_10s_late",
+];
+
+/// The headers of the older results files (no measure columns; with and without the drift
+/// columns), converted on resume.
+fn legacy_headers(sweep_vars: &[String], metric: &str) -> [Vec<String>; 2] {
+    let base: Vec<String> = header(sweep_vars, metric)
         .into_iter()
-        .filter(|h| !h.starts_with("drift_"))
-        .collect()
+        .filter(|h| !MEASURE_COLUMNS.contains(&h.as_str()))
+        .collect();
+    let mut drift = base.clone();
+    let at = drift.len() - 1;
+    drift.splice(at..at, DRIFT_COLUMNS.iter().map(|c| c.to_string()));
+    [base, drift]
 }
 
 fn header_line(h: &[String]) -> String {
@@ -161,34 +200,51 @@ impl Outcome {
         cells.push(self.status.as_str().to_string());
         cells.push(format!("{}", self.t_end));
         cells.push(format!("{}", self.peak_abs));
-        cells.extend(self.drift.cells().iter().map(|x| format!("{x}")));
+        cells.extend(self.measures.iter().map(|x| format!("{x}")));
         cells.push(quote(&self.error));
         cells.join(",") + "\n"
     }
 }
 
-/// Classify one run ([`status`]): (status, t_end, peak |metric|, drift, error).
+/// Classify one run ([`crate::outcome::classify`]): (status, t_end, peak |metric|, measures,
+/// error).
 pub fn classify(
     r: &RunResult,
     metric_col: usize,
     (start, stop, step): (f64, f64, f64),
-    lag: usize,
-) -> (Status, f64, f64, Drift, String) {
-    let peak = r
-        .rows
-        .iter()
-        .map(|row| row[metric_col].abs())
-        .fold(0.0, f64::max);
-    match &r.ended_early {
-        None => {
-            let values: Vec<f64> = r.rows.iter().map(|row| row[metric_col]).collect();
-            let d = status::drift(&values, start, stop, step);
-            (status::decide(d, lag), stop, peak, d, String::new())
-        }
+    forcing: &Forcing,
+) -> (Status, f64, f64, [f64; 6], String) {
+    let values: Vec<f64> = r.rows.iter().map(|row| row[metric_col]).collect();
+    let (end, t_end, error) = match &r.ended_early {
+        None => (outcome::End::Reached, stop, String::new()),
         Some((t, why)) if crate::master::ended_by_termination(why) => {
-            (Status::Toppled, *t, peak, Drift::NONE, String::new())
+            (outcome::End::Toppled(*t), *t, String::new())
         }
-        Some((t, why)) => (Status::Failed, *t, peak, Drift::NONE, why.clone()),
+        Some((t, why)) => (outcome::End::Failed, *t, why.clone()),
+    };
+    let trace = outcome::Trace {
+        start,
+        step,
+        beta: &values,
+        end,
+    };
+    let m = outcome::classify(&trace, forcing);
+    let error = if m.status == Status::Failed && error.is_empty() {
+        format!(
+            "the run of {} samples is too short to classify (or not finite)",
+            values.len()
+        )
+    } else {
+        error
+    };
+    (m.status, t_end, m.peak, measure_cells(&m), error)
+}
+
+/// The forcing of a point: its `pendulum.perturbation` (none when not set).
+pub fn forcing_of(set: &BTreeMap<String, Value>) -> Forcing {
+    match set.get("pendulum.perturbation") {
+        Some(Value::Number(x)) => Forcing::from_code(*x),
+        _ => Forcing::from_code(0.0),
     }
 }
 
@@ -233,6 +289,28 @@ pub fn capture_log(msg: &str) {
     });
 }
 
+/// Test hook (the interrupt tests of `tests/python/test_e6_sweep.py`): with the environment
+/// variable `HILL_SWEEP_GATE=<path>`, a point whose index is at least `HILL_SWEEP_GATE_FROM`
+/// waits until the file `<path>` exists, and creates `<path>.waiting` when it starts waiting.
+fn wait_for_gate(index: usize) {
+    let Some(gate) = std::env::var_os("HILL_SWEEP_GATE").map(PathBuf::from) else {
+        return;
+    };
+    let from: usize = std::env::var("HILL_SWEEP_GATE_FROM")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0);
+    if index < from || gate.exists() {
+        return;
+    }
+    let mut mark = gate.clone().into_os_string();
+    mark.push(".waiting");
+    let _ = std::fs::write(&mark, b"");
+    while !gate.exists() {
+        std::thread::sleep(std::time::Duration::from_millis(10));
+    }
+}
+
 /// Run one point (never fails: an error becomes a `failed` outcome).
 fn run_point(
     prep: &mut Prepared,
@@ -251,14 +329,10 @@ fn run_point(
         prep.loaded.exp.stop,
         prep.loaded.exp.step,
     );
+    wait_for_gate(index);
     LOG.with(|l| l.borrow_mut().clear());
-    let (status, t_end, peak_abs, drift, error) = match prep.run(set) {
-        Ok(r) => classify(
-            &r,
-            metric_col,
-            (start, stop, step),
-            status::forcing_lag(set),
-        ),
+    let (status, t_end, peak_abs, measures, error) = match prep.run(set) {
+        Ok(r) => classify(&r, metric_col, (start, stop, step), &forcing_of(set)),
         Err(e) => {
             let log = LOG.with(|l| l.borrow().join("; "));
             let log = if log.is_empty() {
@@ -270,7 +344,7 @@ fn run_point(
                 Status::Failed,
                 f64::NAN,
                 f64::NAN,
-                Drift::NONE,
+                NO_MEASURES,
                 format!("{e:#}{log}"),
             )
         }
@@ -282,19 +356,19 @@ fn run_point(
         status,
         t_end,
         peak_abs,
-        drift,
+        measures,
         error,
     }
 }
 
 /// Read the points already done from a results file (and cut a truncated last line). Returns the
 /// done indices; checks that the file belongs to this sweep. Recomputes the status of every line
-/// from its columns, and converts a file of the older format (module doc); the file is rewritten
+/// from its columns, and converts a file of an older format (module doc); the file is rewritten
 /// (atomically) when a line changed.
 fn read_done(
     path: &Path,
     head: &[String],
-    legacy: &[String],
+    legacy: &[Vec<String>; 2],
     points: &[(String, BTreeMap<String, Value>)],
     vars: &[String],
     retry_failed: bool,
@@ -321,16 +395,19 @@ fn read_done(
         text.truncate(keep);
     }
     drop(f);
-    let (head_line, legacy_line) = (header_line(head), header_line(legacy));
+    let head_line = header_line(head);
     let mut lines = text.lines();
-    let is_legacy = match lines.next() {
-        Some(h) if h == head_line => false,
-        Some(h) if h == legacy_line => true,
-        Some(h) => bail!("{} has the header\n  {h}\nnot the one of this sweep\n  {head_line}\n(another sweep's results? use another --out)", path.display()),
+    // The width of an older format's lines, or None for the current one.
+    let legacy_width = match lines.next() {
+        Some(h) if h == head_line => None,
+        Some(h) => match legacy.iter().find(|l| header_line(l) == h) {
+            Some(l) => Some(l.len()),
+            None => bail!("{} has the header\n  {h}\nnot the one of this sweep\n  {head_line}\n(another sweep's results? use another --out)", path.display()),
+        },
         None => return Ok(done),
     };
     let mut rewritten = format!("{head_line}\n");
-    let mut changed = is_legacy;
+    let mut changed = legacy_width.is_some();
     let s_col = 2 + vars.len();
     for (ln, line) in lines.enumerate() {
         let mut cells = parse_csv_line(line);
@@ -343,8 +420,7 @@ fn read_done(
         };
         let k: usize = cells.first().and_then(|c| c.parse().ok()).ok_or_else(bad)?;
         let (case, set) = points.get(k).ok_or_else(bad)?;
-        let width = if is_legacy { legacy.len() } else { head.len() };
-        if cells.len() != width || cells[1] != *case {
+        if cells.len() != legacy_width.unwrap_or(head.len()) || cells[1] != *case {
             return Err(bad());
         }
         for (j, v) in vars.iter().enumerate() {
@@ -353,29 +429,25 @@ fn read_done(
                 bail!("{}:{}: point {k} has {v} = {} in the file but {want} in the experiment (another sweep's results?)", path.display(), ln + 2, cells[2 + j]);
             }
         }
-        if is_legacy {
-            if cells[s_col] == "upright" {
-                // settled or growing: the drift needs the trace, the point runs again.
+        if legacy_width.is_some() {
+            if !matches!(cells[s_col].as_str(), "toppled" | "failed") {
+                // upright, settled or growing of the older test: the point runs again.
+                if !["upright", "settled", "growing"].contains(&cells[s_col].as_str()) {
+                    return Err(bad());
+                }
                 done.remove(&k);
                 continue;
             }
-            Status::parse(&cells[s_col]).ok_or_else(bad)?;
             let nan = format!("{}", f64::NAN);
-            cells.splice(
-                s_col + 3..s_col + 3,
-                [nan.clone(), nan.clone(), nan.clone(), nan],
-            );
+            let error = cells.pop().unwrap_or_default();
+            cells.truncate(s_col + 3);
+            cells.extend(NO_MEASURES.iter().map(|_| nan.clone()));
+            cells.push(error);
         } else {
             let stored = Status::parse(&cells[s_col]).ok_or_else(bad)?;
-            if stored.upright() {
-                let num = |c: &str| c.parse::<f64>().map_err(|_| bad());
-                let d = Drift::from_cells([
-                    num(&cells[s_col + 3])?,
-                    num(&cells[s_col + 4])?,
-                    num(&cells[s_col + 5])?,
-                    num(&cells[s_col + 6])?,
-                ]);
-                let now = status::decide(d, status::forcing_lag(set));
+            if matches!(stored, Status::Upright | Status::Swaying | Status::Growing) {
+                let num = |j: usize| cells[s_col + 3 + j].parse::<f64>().map_err(|_| bad());
+                let now = outcome::decide(num(1)?, num(2)?, num(0)?);
                 if now != stored {
                     cells[s_col] = now.as_str().to_string();
                     changed = true;
@@ -460,7 +532,7 @@ pub fn run(
     let loaded = Loaded::from_file(file)?;
     let vars = sweep_vars(&loaded);
     let (metric, metric_col) = metric_of(&loaded, &opts.metric)?;
-    let (head, legacy) = (header(&vars, &metric), legacy_header(&vars, &metric));
+    let (head, legacy) = (header(&vars, &metric), legacy_headers(&vars, &metric));
     let head_line = header_line(&head);
     // Resolve once in this thread: all file errors are reported before any work starts.
     let points = Prepared::new(loaded.clone(), fmu_dir)?.points();
