@@ -6,6 +6,7 @@
 pub mod bench;
 pub mod experiments;
 pub mod master;
+pub mod outcome;
 pub mod output;
 pub mod par;
 pub mod plot;

@@ -11,7 +11,7 @@
 //!   the muscle pair's stimulations.
 
 use super::e5::{CaseResult, MODES, PERTURBATIONS, TILT_DEG};
-use super::e5_status::LONG_STOP;
+use crate::outcome::LONG_STOP;
 use crate::plot::{self, envelope, pale, thin, Layout, Plot, Style, Trace, COLORS};
 use crate::stance::{Actuator, Calibration};
 use anyhow::Result;
