@@ -40,8 +40,8 @@
 pub mod collocation;
 pub mod dde;
 pub mod delay;
-pub mod e6arm;
 pub mod e6agree;
+pub mod e6arm;
 pub mod e6maps;
 pub mod loops;
 pub mod muscle_lin;
