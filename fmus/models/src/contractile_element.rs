@@ -146,7 +146,7 @@ pub const JACOBIAN_UNKNOWNS: [&str; 8] =
 
 impl ContractileElement {
     /// The Jacobian of the state derivatives and the Real outputs by the states and the Real
-    /// inputs at the current state (issue 26, item 4), from the analytic partials of (2),
+    /// inputs at the current state, from the analytic partials of (2),
     /// (A.1)-(A.4) ([`Ce::output_partials`]; at the slack point of the clamped spring the branch
     /// the force took). `None` with a load mass (no Model Exchange form).
     pub fn jacobian(&self, v: &Values) -> Option<Jacobian<8, 4>> {

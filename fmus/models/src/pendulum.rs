@@ -167,7 +167,7 @@ pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
 
 impl Pendulum {
     /// The Jacobian of the state derivatives and the Real outputs by the states and the inputs
-    /// at the current state (issue 26, item 4), from the analytic partials of the equation of
+    /// at the current state, from the analytic partials of the equation of
     /// motion (P3), (P4) ([`PendulumParams::angular_acceleration_partials`],
     /// [`PendulumParams::total_torque_partials`]) and the linear geometry (P6), (P7). With
     /// `interpolate_inputs` in co-simulation the accelerations follow the inputs of the last step,

@@ -189,11 +189,17 @@ pub struct CeOutputs {
 /// The gradients of the [`CeOutputs`] by (l_AE, l_CE, q, F_ext) ([`Ce::output_partials`]).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct CePartials {
+    /// Gradient of F_CE (N per m, m, 1, N).
     pub f_ce: [f64; 4],
+    /// Gradient of F_AE.
     pub f_ae: [f64; 4],
+    /// Gradient of F_PDE.
     pub f_pde: [f64; 4],
+    /// Gradient of v_AE = dl_AE/dt.
     pub v_ae: [f64; 4],
+    /// Gradient of v_CE = dl_CE/dt.
     pub v_ce: [f64; 4],
+    /// Gradient of d_PDE.
     pub d_pde: [f64; 4],
 }
 

@@ -1,13 +1,16 @@
 //! A dense Jacobian of a model's unknowns (its state derivatives and outputs) by its knowns (its
 //! continuous states and inputs), labelled with the FMU's variable names: what the models'
-//! analytic partials produce (issue 26, item 4) and what fmi2GetDirectionalDerivative and
+//! analytic partials produce and what fmi2GetDirectionalDerivative and
 //! fmi3GetDirectionalDerivative / fmi3GetAdjointDerivative contract with a seed.
 
 /// d unknown / d known, row-major: `d[i][j]` = d `rows[i]` / d `cols[j]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Jacobian<const R: usize, const C: usize> {
+    /// The unknowns' variable names (derivatives and outputs), one per row.
     pub rows: [&'static str; R],
+    /// The knowns' variable names (states and inputs), one per column.
     pub cols: [&'static str; C],
+    /// The partial derivatives, row-major.
     pub d: [[f64; C]; R],
 }
 

@@ -37,9 +37,13 @@ pub enum MuscleError {
     /// A state lies outside the trial neighbourhood of its range ([`super::trial`]): too far
     /// outside for a solver's trial state, or non-finite. `min`, `max` are the trial bounds.
     OutsideTrialRange {
+        /// The state variable.
         name: &'static str,
+        /// Its value.
         value: f64,
+        /// The lower trial bound.
         min: f64,
+        /// The upper trial bound.
         max: f64,
     },
     /// No static equilibrium for the given l_MTC and u; the message carries the numbers.

@@ -125,7 +125,7 @@ mod tests {
         for s in physical {
             assert_eq!(classify(&p, &s).unwrap(), StateRange::Physical, "{s:?}");
         }
-        // fmusim's trial state of issue 26, and the edges of (M15).
+        // the trial state fmusim 0.8.0's CVODE tried (gamma = 1.0000273628927032), and the edges of (M15).
         let trial = [
             state(0.1, 1.0000273628927032),
             state(0.1, -1e-6),
