@@ -3,8 +3,8 @@
 //! (Jacobi or Gauss-Seidel), and the recording of a row.
 
 use super::super::experiment::{split, Algorithm, Event, Value};
-use super::super::fmu::VarType;
-use super::super::slave::{FmiVersion, Slave, StepEnd};
+use super::super::fmu::{FmiVersion, VarType};
+use super::super::slave::{Slave, StepEnd};
 use super::batch::{Batch, Scratch};
 use super::probe::{Call, Probe};
 use super::rows::Rows;
