@@ -198,11 +198,10 @@ impl FmuModel for ContractileElement {
         self.write_outputs(v)
     }
 
-    /// After a set of the inputs: their instantaneous constraints ([`Ce::apply_constraints`],
-    /// which the next step applies at its start anyway, so the step is unchanged), then the
-    /// outputs: a new F_ext moves a released massless end at once.
+    /// After a set of the inputs: the outputs. The lengths are not moved here (the next step
+    /// applies the inputs' constraints at its start): l_CE and l_AE declare no direct
+    /// feedthrough (tests/feedthrough.rs measures it).
     fn calculate(&mut self, v: &mut Values, _t: f64, _log: &mut dyn Log) -> Result<(), ModelError> {
-        self.ce.apply_constraints(&Self::inputs(v));
         self.write_outputs(v)
     }
 
