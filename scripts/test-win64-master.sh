@@ -20,6 +20,15 @@ me="$(basename "$0")"
   echo "$me: the mingw-w64 C headers are missing (Debian's mingw-w64-x86-64-dev; scripts/setup.sh installs it)" >&2
   exit 1
 }
+# bindgen of fmi-sys runs libclang for the Windows target; without a clang binary it does not find
+# clang's own headers (mm_malloc.h, which mingw-w64's malloc.h includes): give their folder
+# (Debian's libclang-common-*-dev, installed with libclang-dev).
+clang_inc="$(ls -d /usr/lib/llvm-*/lib/clang/*/include 2>/dev/null | sort -V | tail -1)"
+[ -n "$clang_inc" ] && [ -f "$clang_inc/mm_malloc.h" ] || {
+  echo "$me: clang's builtin headers (mm_malloc.h) are missing (Debian's libclang-dev; scripts/setup.sh installs it)" >&2
+  exit 1
+}
+export BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu="-isystem $clang_inc"
 files=(e5_muscles ce_clamp_release rig_quick_release)
 fmus=(contractile_element delay_pid motor_disc_rig muscle pendulum)
 for id in "${fmus[@]}"; do
