@@ -168,6 +168,9 @@ impl ContractileElement {
 
 impl FmuModel for ContractileElement {
     const MODEL_IDENTIFIER: &'static str = "contractile_element";
+    /// At initialization the inputs' constraints set the lengths (a released massless end takes
+    /// l_CE = l_AE + l_SE0 + F_ext / k_SE at once), so the initial l_CE and l_AE depend on them.
+    const INITIAL_STATE_INPUTS: &'static [&'static str] = &["activation", "F_ext", "clamped"];
     const DESCRIPTION: &'static str =
         "Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element";
     const VARIABLES: &'static [VarDef] = VARIABLES;
