@@ -75,7 +75,7 @@ fn entries(id: &str) -> (Vec<(String, Vec<u8>)>, u64) {
 
 /// The entries and size of the .fmu at `path`.
 fn entries_of(path: &std::path::Path) -> (Vec<(String, Vec<u8>)>, u64) {
-    let file = std::fs::File::open(&path)
+    let file = std::fs::File::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}: run `cargo xtask package` first", path.display()));
     let size = file.metadata().unwrap().len();
     let mut zip = zip::ZipArchive::new(file).unwrap();
