@@ -391,8 +391,10 @@ MONO_CASES = {
     # l_MTC jumps (the fastest ramp) slacken the tendon and stretch it again.
     "muscle_length_jumps": dict(
         fmus={"m": "muscle"}, start_values={"m.u": 1.0, "m.gamma_start_is_u": True}, stop=0.6,
+        # (no v_MTC: the co-simulation moves l_MTC with it between points, Model Exchange does
+        # not, so the two would run different inputs)
         events=_events([(0.1, {"m.l_MTC": 0.31}), (0.2, {"m.l_MTC": 0.37}),
-                        (0.3, {"m.v_MTC": 0.05}), (0.4, {"m.v_MTC": 0.0, "m.l_MTC": 0.34})]),
+                        (0.4, {"m.l_MTC": 0.34})]),
         record=["m.l_CE", "m.gamma", "m.F_SEE"]),
     "ce_release_against_loads": dict(
         fmus={"ce": "contractile_element"},
