@@ -1,4 +1,4 @@
-"""The notebooks of examples/notebooks (one per experiment E1-E6) are stored
+"""The notebooks of examples/notebooks (one per experiment E1-E6 and "your own loop") are stored
 without outputs and execute from start to end with nbclient (pinned in requirements.txt) in a
 kernel of this venv. They read the packaged FMUs from target/fmu (`cargo xtask package`) and run
 the Rust master target/release/hill (`cargo build --release`); each asserts what its figure shows
@@ -16,10 +16,11 @@ DIR = ROOT / "examples" / "notebooks"
 NOTEBOOKS = sorted(DIR.glob("*.ipynb"))
 
 
-def test_there_is_one_notebook_per_experiment():
+def test_there_is_one_notebook_per_experiment_and_your_own_loop():
     names = {p.stem for p in NOTEBOOKS}
     for e in ("e1", "e2", "e3", "e4", "e5", "e6"):
         assert any(n.startswith(e + "_") for n in names), f"no notebook for {e.upper()}: {names}"
+    assert "your_own_loop" in names
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
