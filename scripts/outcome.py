@@ -20,6 +20,7 @@ WINDOW = 10.0  # s
 FLOOR = 1e-9  # rad
 GROWTH = 1.05
 STATUSES = ("upright", "swaying", "growing", "toppled", "failed")
+STANDS = ("upright", "swaying")  # the pendulum stands at the end of the run (Status::stands)
 NAN = float("nan")
 
 # Pendulum perturbation codes (P2): 0 none, 1 ramp, 2 1 Hz, 3 0.1 Hz.

@@ -12,7 +12,8 @@ FMU2Slave, the figures drawn with matplotlib, everything into one folder (defaul
 - E4 (Fig. 3b): experiments/e4_fv_six_muscles.json, read at its evaluate_at.
 - E5 (Fig. 4): experiments/e5_torque.json and e5_muscles.json run to 60 s (outcome.LONG_STOP, as
   `hill e5`), the table of the first 20 s, the stance outcome of each 60 s run (scripts/outcome.py,
-  the mirror of src/outcome.rs) in e5_status.csv, and the 3 x 3 figure.
+  the mirror of src/outcome.rs) in e5_status.csv, and the 3 x 3 figure; claims 3-5 decided by
+  scripts/claims.py, the same rules as the Rust report (src/experiments/claims.rs).
 When the Rust master's results (results/e2_isometric.csv, e3_fv_points.csv, e5_table.csv) exist,
 each step prints the largest difference to them.
 """
@@ -29,6 +30,7 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+import claims  # noqa: E402
 import cosim  # noqa: E402
 import outcome  # noqa: E402
 
@@ -264,23 +266,59 @@ def e4(out, file=EXP / "e4_fv_six_muscles.json"):
 
 # -- E5 -------------------------------------------------------------------------------------------
 
-def better(a, b):
-    """As src/experiments/e5.rs: a upright where b toppled; both upright and a smaller peak;
-    both toppled and a later."""
-    (ta, pa), (tb, pb) = a, b
-    if ta is None and tb is not None:
-        return True
-    if ta is None and tb is None:
-        return pa < pb
-    if ta is not None and tb is not None:
-        return ta > tb
-    return False
+STOOD = outcome.STANDS  # the statuses that count as "stood" (claims.Run.stood): upright, swaying
+
+
+def _rust_csv(name):
+    path = RUST_RESULTS / name
+    if not path.exists():
+        return None
+    with open(path) as fh:
+        return list(csv.DictReader(fh))
+
+
+def rust_inputs():
+    """What the fmpy runs cannot give and the Rust results hold: per case the linear verdict and
+    the 60 s status (e5_status.csv), the delay part (e5_delay_critical.csv, e5_delay_sweep.csv)
+    and claim 5's gain search (e5_claim5_search.csv); None where a file is missing."""
+    status = _rust_csv("e5_status.csv")
+    status = None if status is None else {(r["actuator"], r["controller"], r["perturbation"]): r for r in status}
+    delay = None
+    crit, sweep = _rust_csv("e5_delay_critical.csv"), _rust_csv("e5_delay_sweep.csv")
+    if crit and sweep:
+        def c(act):
+            v = next(r for r in crit if r["actuator"] == act and r["controller"] == "P")["paper_gains_critical_delay_s"]
+            return None if v == "none" else float(v)
+
+        def share(act):
+            return next(float(r["stable_fraction"]) for r in sweep if r["actuator"] == act and r["controller"] == "P"
+                        and abs(float(r["delay_s"]) - 0.1) < 1e-9)
+        delay = dict(muscles_critical=c("Muscles"), torque_critical=c("Torque"), muscles_share=share("Muscles"),
+                     torque_share=share("Torque"), delay=0.1)
+    search = None
+    rows = _rust_csv("e5_claim5_search.csv")
+    if rows:
+        cells = {}
+        for r in rows:
+            cell = cells.setdefault((r["kp_torque_equivalent"], r["kd_torque_equivalent"]), {"muscles": [], "torque": []})
+
+            def run(st, top, peak):
+                return claims.Run(float(top) if top else None, 0.0, math.radians(float(peak)), st in STOOD, False)
+            cell["torque"].append(run(r["torque_status"], r["torque_toppled_at_s"], r["torque_peak_abs_beta_60s_deg"]))
+            if r["muscles_status"] != "not simulated":
+                cell["muscles"].append(run(r["muscles_status"], r["muscles_toppled_at_s"],
+                                           r["muscles_peak_abs_beta_60s_deg"]))
+        search = claims.gain_search(list(cells.values()))
+    return status, delay, search
 
 
 E5_TABLE_STOP = 20.0  # s: the table covers the first 20 s of the runs, as `hill e5`'s e5_table.csv
 
 
 def e5(out, stop=None):
+    """Fig. 4 through fmpy: the 18 cases for outcome.LONG_STOP s (the files say 20 s); the status
+    of each run by scripts/outcome.py, the verdicts by scripts/claims.py, the same rules as the Rust
+    report (src/experiments/claims.rs)."""
     res, full = {}, {}
     for act, label in (("torque", "Torque"), ("muscles", "Muscles")):
         exp = cosim.load_experiment(EXP / f"e5_{act}.json")
@@ -304,36 +342,52 @@ def e5(out, stop=None):
                                       "peak_abs_beta_deg", "late_peak_abs_beta_deg", "steady_amplitude_deg",
                                       "steady_phase_deg"], status_rows)
     (out / "e5_traces").mkdir(exist_ok=True)
-    rows, md = [], ["## E5 (fmpy script): Fig. 4\n", "| actuator | controller | perturbation | toppled at [s] | peak abs beta [deg] | RMS beta [deg] |",
+    rows, md = [], ["## E5 (fmpy script): Fig. 4\n",
+                    f"| actuator | controller | perturbation | toppled at [s] ({stop:g} s run) | peak abs beta, 0-20 s [deg] | RMS beta, 0-20 s [deg] |",
                     "|---|---|---|---|---|---|"]
     for (act, mode, pert), (t, b, top) in res.items():
         stem = f"e5_{act}_{mode}_{pert.replace(' ', '').replace('.', '')}".lower()
-        write_csv(out / "e5_traces" / f"{stem}.csv", ["time_s", "beta_rad"], zip(t, b))
-        peak, rms = np.degrees(np.abs(b).max()), np.degrees(np.sqrt(np.mean(b**2)))
-        rows.append([act, mode, pert, "-" if top is None else f"{top:.3f}", f"{peak:.6f}", f"{rms:.6f}"])
+        first = t <= claims.FIG_HORIZON + 1e-9
+        write_csv(out / "e5_traces" / f"{stem}.csv", ["time_s", "beta_rad"], zip(t[first], b[first]))
+        peak, rms = np.degrees(np.abs(b[first]).max()), np.degrees(np.sqrt(np.mean(b[first] ** 2)))
+        top20 = "-" if top is None or top > claims.FIG_HORIZON else f"{top:.3f}"
+        rows.append([act, mode, pert, top20, f"{peak:.6f}", f"{rms:.6f}"])
         md.append(f"| {act} | {mode} | {pert} | {'-' if top is None else f'{top:.3f}'} | {peak:.3f} | {rms:.3f} |")
     write_csv(out / "e5_table.csv", ["actuator", "controller", "perturbation", "toppled_at_s", "peak_abs_beta_deg", "rms_beta_deg"], rows)
     perts = ["ramp", "1 Hz", "0.1 Hz"]
-    o = {k: (v[2], np.abs(v[1]).max()) for k, v in res.items()}
-    c3 = all(o[("Muscles", "none", p)][0] is None for p in perts)
-    c4 = all(better(o[("Muscles", "P", p)], o[("Torque", "P", p)]) for p in perts)
-    c5 = all(better(o[("Torque", "PID", p)], o[("Muscles", "PID", p)]) for p in perts)
     md += ["", "Stance outcome of the 60 s runs (e5_status.csv; scripts/outcome.py): "
            + ", ".join(f"{a} {m} {p}: {st}" for a, m, p, st, *_ in status_rows)]
+    stood = {(a, m, p): st in STOOD for a, m, p, st, *_ in status_rows}
+    status, delay, search = rust_inputs()
+
+    def run(act, mode, pert):
+        t, b, top, _ = full[(act, mode, pert)]
+        st = status.get((act, mode, pert)) if status else None
+        lin = st is not None and st["linear_stable"] == "true"
+        return claims.Run.from_trace(list(t), list(b), top, stood[(act, mode, pert)], lin)
+    study = {"muscles_none": [run("Muscles", "none", p) for p in perts],
+             "muscles_p": [run("Muscles", "P", p) for p in perts], "torque_p": [run("Torque", "P", p) for p in perts],
+             "muscles_pid": [run("Muscles", "PID", p) for p in perts], "torque_pid": [run("Torque", "PID", p) for p in perts]}
+    v = claims.decide(study, delay, search)
     yes = lambda c: "holds" if c else "does not hold"  # noqa: E731
-    md += ["", f"- Claim 3 (no feedback, muscles do not topple): **{yes(c3)}**",
-           f"- Claim 4 (P: muscles better for all three perturbations): **{yes(c4)}**",
-           f"- Claim 5 (PID: torque generator better): **{yes(c5)}**"]
+    strict = "" if status else " (strict verdicts need the Rust results' linear verdicts, e5_status.csv: not found, so none is stable)"
+    d = v["c4_delay"]
+    md += ["", f"Verdicts by scripts/claims.py (paper's sense / strict){strict}:",
+           f"- Claim 3: {yes(v['c3']['paper'])} / {yes(v['c3']['strict'])}",
+           f"- Claim 4: {yes(v['c4']['paper'])} / {yes(v['c4']['strict'])} (over 20 s {yes(v['c4_fig'])}, over 60 s {yes(v['c4_long'])})",
+           "- Claim 4, delay: " + ("not decided (no Rust e5_delay_*.csv)" if d is None else f"{yes(d['paper'])} / {yes(d['strict'])}"),
+           f"- Claim 5: {yes(v['c5']['paper'])} / {yes(v['c5']['strict'])}"
+           + ("" if search else " (paper's sense at the paper's gains: no Rust e5_claim5_search.csv)")]
     rust = RUST_RESULTS / "e5_table.csv"
-    if rust.exists() and not stop:
+    if rust.exists():
         with open(rust) as fh:
             rr = list(csv.DictReader(fh))
-        d = 0.0
+        dd = 0.0
         for r in rr:
             mine = next(x for x in rows if x[0] == r["actuator"] and x[1] == r["controller"] and x[2] == r["perturbation"])
-            d = max(d, abs(float(r["peak_abs_beta_deg"]) - float(mine[4])))
+            dd = max(dd, abs(float(r["peak_abs_beta_deg"]) - float(mine[4])))
             assert (r["toppled_at_s"] in ("", "-")) == (mine[3] == "-"), (r, mine)
-        md.append(f"\nLargest difference of peak |beta| to the Rust master's {rust.name}: {d:.1e} deg (its 6-decimal rounding: 5e-7).")
+        md.append(f"\nLargest difference of the 20 s peak |beta| to the Rust master's {rust.name}: {dd:.1e} deg (its 6-decimal rounding: 5e-7).")
     p = plt()
     fig, axes = p.subplots(3, 3, figsize=(13, 9.5), constrained_layout=True, sharex=True)
     for i, mode in enumerate(["none", "P", "PID"]):

@@ -74,118 +74,118 @@ pub struct Calibration {
     pub stim_gain: f64,
 }
 
-/// One evaluated point of the calibration grid.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct GridPoint {
-    pub r_moment: f64,
-    pub x0: f64,
-    pub u0: f64,
-    pub l_mtc0: f64,
-    pub stiffness: f64,
-}
+/// Moment arm of the E5 calibration (m), from human ankle anatomy: the Achilles tendon's moment
+/// arm at rest is 4.3-5.6 cm from 15 deg dorsiflexion to 30 deg plantarflexion (Maganaris,
+/// Baltzopoulos and Sargeant 2000, Eur. J. Appl. Physiol. 83:363) and 47.9 +- 4.5 mm at the
+/// neutral ankle (Wolfram et al. 2018, R. Soc. Open Sci. 5:171358).
+pub const R_ANATOMY: f64 = 0.05;
 
-/// The grids of the calibration: moment arms 0.03..0.08 m (the range of human ankle moment arms),
-/// upright CE lengths on the ascending limb up to the optimum, co-contraction 0.01..0.50.
-pub const R_GRID: [f64; 6] = [0.03, 0.04, 0.05, 0.06, 0.07, 0.08];
-pub const X0_GRID: [f64; 4] = [0.0, -0.1, -0.2, -0.3];
+/// The intrinsic (feedback-free) joint stiffness of the E5 calibration, in m g h: the stiffness
+/// claim 3 presupposes (the muscles alone hold the upright statically), with a 25 % margin.
+pub const K_E5: f64 = 1.25;
 
-pub fn u0_grid() -> impl Iterator<Item = f64> {
-    (1..=50).map(|i| i as f64 / 100.0)
-}
+/// Measured intrinsic ankle stiffness in human quiet standing, in m g h: 0.64 (Casadio, Morasso and
+/// Sanguineti 2005, Gait Posture 21:410) and 0.91 +- 0.23 (Loram and Lakie 2002, J. Physiol.
+/// 545:1041); both below gravity's m g h.
+pub const K_MEASURED: [f64; 2] = [0.64, 0.91];
 
-/// Evaluate the static joint stiffness on the whole calibration grid (on all cores; l_MTC0 of
-/// each (x0, u0) once for all moment arms, as it does not depend on r).
-pub fn calibration_grid(p: &MuscleParams) -> Result<Vec<GridPoint>> {
-    let p = &valid(p)?;
-    let xu: Vec<(f64, f64)> = X0_GRID
-        .iter()
-        .flat_map(|&x0| u0_grid().map(move |u0| (x0, u0)))
-        .collect();
-    let l0s: Vec<f64> = crate::par::map(&xu, |&(x0, u0)| {
-        statics::l_mtc_for(p, u0, p.l_ce_opt * (1.0 + x0)).map_err(|e| anyhow!("{e}"))
-    })
-    .into_iter()
-    .collect::<Result<_>>()?;
-    let jobs: Vec<(f64, usize)> = R_GRID
-        .iter()
-        .flat_map(|&r| (0..xu.len()).map(move |j| (r, j)))
-        .collect();
-    crate::par::map(&jobs, |&(r, j)| {
-        let ((x0, u0), l0) = (xu[j], l0s[j]);
-        Ok(GridPoint {
-            r_moment: r,
-            x0,
-            u0,
-            l_mtc0: l0,
-            stiffness: statics::joint_stiffness(p, u0, r, l0).map_err(|e| anyhow!("{e}"))?,
-        })
-    })
-    .into_iter()
-    .collect()
-}
+/// The co-contraction range searched by [`calibrate_stiffness`].
+pub const U0_RANGE: (f64, f64) = (0.006, 0.99);
+/// The upright CE lengths x0 = l_CE / l_CE,opt - 1 tried in this order: the optimum, then down the
+/// ascending limb (where the force-length slope adds stiffness).
+pub const X0_ORDER: [f64; 4] = [0.0, -0.1, -0.2, -0.3];
 
-/// The calibration procedure (documented in the report):
-/// 1. evaluate the static joint stiffness K of the pair on the grid of [`calibration_grid`]
-///    (moment arm r, upright CE length x0, co-contraction u0; l_MTC0 follows from the static
-///    equilibrium at u0 and x0, [`statics::l_mtc_for`]);
-/// 2. keep the points with K >= `margin` m g h: the upright is statically stable without feedback,
-///    with a margin;
-/// 3. of those take the least co-contraction u0 (least metabolic cost), then the moment arm closest
-///    to 0.05 m, then x0 closest to 0 (the CE nearest its optimum);
-/// 4. stim_gain = 500 / (dtau/dc) so that the paper's muscle gain Kp = 1 has the static torque gain
-///    of the paper's torque gain Kp = 500 N m/rad: both actuators get the same static loop gain and
-///    differ only in their dynamics.
-pub fn calibrate(p: &MuscleParams, pend: &PendulumParams, margin: f64) -> Result<Calibration> {
-    calibrate_with(p, pend, margin, None)
-}
-
-/// [`calibrate`], optionally with the moment arm fixed to `r` (for the robustness study).
-pub fn calibrate_with(
+/// The static joint stiffness (S2) of the pair at moment arm `r` and co-contraction `u0`, with the
+/// CE at its optimum length in the upright (x0 = 0) and l_MTC0 from the static equilibrium (S1).
+pub fn calibration_at(
     p: &MuscleParams,
     pend: &PendulumParams,
-    margin: f64,
-    r: Option<f64>,
+    r: f64,
+    u0: f64,
 ) -> Result<Calibration> {
-    calibrate_on(&calibration_grid(p)?, p, pend, margin, r)
+    calibration_at_x(p, pend, r, 0.0, u0)
 }
 
-/// [`calibrate_with`] on a grid already evaluated by [`calibration_grid`] (for several moment arms).
-pub fn calibrate_on(
-    grid: &[GridPoint],
+/// [`calibration_at`] with the CE at (1 + x0) l_CE,opt in the upright.
+pub fn calibration_at_x(
     p: &MuscleParams,
     pend: &PendulumParams,
-    margin: f64,
-    r: Option<f64>,
+    r: f64,
+    x0: f64,
+    u0: f64,
 ) -> Result<Calibration> {
-    let k_grav = pend.m * pend.g * pend.h_cog;
-    let best = grid
-        .iter()
-        .filter(|g| {
-            g.stiffness >= margin * k_grav && r.is_none_or(|r| (g.r_moment - r).abs() < 1e-12)
-        })
-        .min_by(|a, b| {
-            a.u0.total_cmp(&b.u0)
-                .then(
-                    (a.r_moment - 0.05)
-                        .abs()
-                        .total_cmp(&(b.r_moment - 0.05).abs()),
-                )
-                .then(a.x0.abs().total_cmp(&b.x0.abs()))
-        })
-        .copied()
-        .ok_or_else(|| anyhow!("no grid point makes the pair stiffer than {margin} m g h"))?;
-    let g = statics::stimulation_torque_gain(&valid(p)?, best.u0, best.r_moment, best.l_mtc0)
-        .map_err(|e| anyhow!("{e}"))?;
+    let v = valid(p)?;
+    let l_mtc0 = statics::l_mtc_for(&v, u0, v.l_ce_opt * (1.0 + x0)).map_err(|e| anyhow!("{e}"))?;
+    let stiffness = statics::joint_stiffness(&v, u0, r, l_mtc0).map_err(|e| anyhow!("{e}"))?;
+    let g = statics::stimulation_torque_gain(&v, u0, r, l_mtc0).map_err(|e| anyhow!("{e}"))?;
     Ok(Calibration {
-        r_moment: best.r_moment,
-        u0: best.u0,
-        x0: best.x0,
-        l_mtc0: best.l_mtc0,
-        stiffness: best.stiffness,
-        gravity_stiffness: k_grav,
+        r_moment: r,
+        u0,
+        x0,
+        l_mtc0,
+        stiffness,
+        gravity_stiffness: pend.m * pend.g * pend.h_cog,
         torque_per_stimulation: g,
         stim_gain: 500.0 / g,
     })
+}
+
+/// The calibration of the stance task (docs/experiments.md, "Calibration"):
+/// 1. the moment arm r = [`R_ANATOMY`] (human ankle anatomy);
+/// 2. the least co-contraction u0 whose static joint stiffness (S2) is `k_rel` m g h, with the CE
+///    in the upright at the first length of [`X0_ORDER`] that reaches it (the optimum if it can)
+///    and l_MTC0 from the static equilibrium (S1);
+/// 3. stim_gain = 500 / (dtau/dc) (S3, S4), so that the paper's muscle gain Kp = 1 has the static
+///    torque gain of the paper's torque gain Kp = 500 N m/rad: both actuators get the same static
+///    loop gain and differ only in their dynamics.
+pub fn calibrate(p: &MuscleParams, pend: &PendulumParams, k_rel: f64) -> Result<Calibration> {
+    calibrate_stiffness(p, pend, R_ANATOMY, k_rel)
+}
+
+/// Steps 2-3 of [`calibrate`] at the moment arm `r`. K is not monotonic in u0 (at the optimum it
+/// comes mostly from the tendon and Hatze's length dependence), so u0 is scanned in steps of 0.01
+/// over [`U0_RANGE`] for the first u0 with K >= `k_rel` m g h, and that crossing is bisected to
+/// 1e-12 in u0; an error when no x0 of [`X0_ORDER`] reaches it.
+pub fn calibrate_stiffness(
+    p: &MuscleParams,
+    pend: &PendulumParams,
+    r: f64,
+    k_rel: f64,
+) -> Result<Calibration> {
+    let k_grav = pend.m * pend.g * pend.h_cog;
+    let target = k_rel * k_grav;
+    let (u_lo, u_hi) = U0_RANGE;
+    let n = ((u_hi - u_lo) / 0.01).round() as usize;
+    let mut best = 0.0_f64;
+    for &x0 in &X0_ORDER {
+        let at = |u0: f64| calibration_at_x(p, pend, r, x0, u0);
+        let mut prev = u_lo;
+        for k in 0..=n {
+            let u = (u_lo + 0.01 * k as f64).min(u_hi);
+            let kk = at(u)?.stiffness;
+            best = best.max(kk);
+            if kk >= target {
+                if k == 0 {
+                    return at(u);
+                }
+                let (mut lo, mut hi) = (prev, u);
+                while hi - lo > 1e-12 {
+                    let mid = 0.5 * (lo + hi);
+                    if at(mid)?.stiffness < target {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return at(hi);
+            }
+            prev = u;
+        }
+    }
+    Err(anyhow!(
+        "at r = {r} m no u0 in {U0_RANGE:?} and x0 in {X0_ORDER:?} gives K = {k_rel} m g h (at most {:.3} m g h)",
+        best / k_grav
+    ))
 }
 
 /// The paper's controller for an actuator and mode: torque P 500 / PID 500, 50, 500; muscle P 1 /

@@ -18,8 +18,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 
-/// Safety factor of the calibration: static joint stiffness >= MARGIN m g h.
-pub const MARGIN: f64 = 1.25;
+/// The calibration's intrinsic stiffness: static joint stiffness MARGIN m g h ([`stance::K_E5`]).
+pub const MARGIN: f64 = stance::K_E5;
 pub const STOP: f64 = 20.0;
 pub const STEP: f64 = 1e-3;
 /// Fixed Dormand-Prince step of the monolithic reference (s). It divides the delay and the ramp's
@@ -150,8 +150,8 @@ pub fn experiment(actuator: Actuator, cal: &Calibration) -> Experiment {
         name: name.into(),
         description: format!(
             "Fig. 4 with {what}: no feedback / P / PID x ramp / 1 Hz / 0.1 Hz, feedback delay 0.1 s. Moment arm, l_MTC0, \
-             co-contraction u0 and stim_gain from the calibration of `hill calibrate` (static joint stiffness >= {MARGIN} m g h \
-             with the least co-contraction; stim_gain equalises the static loop gains of both actuators)."
+             co-contraction u0 and stim_gain from the calibration of `hill calibrate` (moment arm of the human Achilles tendon, \
+             co-contraction for a static joint stiffness of {MARGIN} m g h; stim_gain equalises the static loop gains of both actuators)."
         ),
         fmus,
         order,
@@ -373,73 +373,16 @@ fn yes(b: bool) -> &'static str {
     }
 }
 
-/// Robustness of the claims across the plausible range: for every moment arm of the calibration
-/// grid, the calibration at that arm, and the 18 cases in-process (same coupling as the FMUs).
-pub fn robustness(progress: &(dyn Fn(&str) + Sync)) -> Result<Vec<(Calibration, Claims)>> {
-    robustness_on(
-        &stance::calibration_grid(&MuscleParams::default())?,
-        progress,
-    )
-}
-
-/// [`robustness`] on an evaluated calibration grid; all in-process runs on all cores.
-pub fn robustness_on(
-    grid: &[stance::GridPoint],
-    progress: &(dyn Fn(&str) + Sync),
-) -> Result<Vec<(Calibration, Claims)>> {
-    let mp = MuscleParams::default();
-    let pp = PendulumParams::default();
-    let mut cals = Vec::new();
-    for &r in &stance::R_GRID {
-        progress(&format!("robustness r = {r} m"));
-        if let Ok(cal) = stance::calibrate_on(grid, &mp, &pp, MARGIN, Some(r)) {
-            cals.push(cal);
-        }
-    }
-    let mut jobs = Vec::new();
-    for c in 0..cals.len() {
-        for act in [Actuator::Muscles, Actuator::Torque] {
-            for m in 0..MODES.len() {
-                for p in 0..PERTURBATIONS.len() {
-                    jobs.push((c, act, m, p));
-                }
-            }
-        }
-    }
-    let traces = crate::par::map(&jobs, |&(c, act, m, p)| {
-        stance::in_process(
-            &stance::e5_setup(act, MODES[m].0, PERTURBATIONS[p].0, &cals[c]),
-            STOP,
-            STEP,
-            true,
-        )
-    });
-    let mut all: Vec<(usize, Actuator, &str, &str, Trace)> = Vec::with_capacity(jobs.len());
-    for (&(c, act, m, p), t) in jobs.iter().zip(traces) {
-        all.push((c, act, MODES[m].1, PERTURBATIONS[p].1, t?));
-    }
-    let mut rows = Vec::new();
-    for (ci, cal) in cals.into_iter().enumerate() {
-        let c = claims(&|a, m, p| {
-            all.iter()
-                .find(|x| x.0 == ci && x.1 == a && x.2 == m && x.3 == p)
-                .map(|x| x.4.clone())
-        });
-        rows.push((cal, c));
-    }
-    Ok(rows)
-}
-
-/// What [`run`] returns: the Markdown, the calibration, the 20 s verdicts on claims 3-5, the same
-/// verdicts at the calibration of every moment arm of the grid (the robustness check), and the
-/// verdicts by stability ([`super::e5_verdict`]), and the report's section on the two references
-/// of the coupling error ([`super::e5_mono::section`]).
+/// What [`run`] returns: the Markdown, the calibration, the 20 s verdicts on claims 3-5, the
+/// verdicts by stability ([`super::e5_verdict`]), the report's section on the two references of
+/// the coupling error ([`super::e5_mono::section`]), the 18 cases and the appendix on the 20 s rule.
 pub type Outcome = (
     String,
     Calibration,
     Claims,
-    Vec<(Calibration, Claims)>,
     super::e5_verdict::Decided,
+    String,
+    Vec<CaseResult>,
     String,
 );
 
@@ -450,14 +393,7 @@ pub fn run(
     out: &Path,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Outcome> {
-    let grid = stance::calibration_grid(&MuscleParams::default())?;
-    let cal = stance::calibrate_on(
-        &grid,
-        &MuscleParams::default(),
-        &PendulumParams::default(),
-        MARGIN,
-        None,
-    )?;
+    let cal = calibration()?;
     let results = simulate(root, fmu_dir, &cal, progress)?;
     let monos = super::e5_mono::simulate(root, fmu_dir)?;
     if monos.len() != results.len() {
@@ -514,11 +450,11 @@ pub fn run(
     let _ = writeln!(
         md,
         "Calibration (procedure in `src/stance.rs`, `calibrate`): moment arm r = {} m, upright CE length x0 = {} (l_CE/l_CE,opt - 1), \
-         co-contraction u0 = {}, l_MTC0 = {:.6} m; static joint stiffness {:.0} N m/rad = {:.2} m g h; torque per unit stimulation \
+         co-contraction u0 = {:.4}, l_MTC0 = {:.6} m; static joint stiffness {:.0} N m/rad = {:.2} m g h; torque per unit stimulation \
          {:.0} N m, stim_gain = {:.5} (muscle Kp = 1 has the static torque gain of torque Kp = 500 N m/rad).\n",
         cal.r_moment, cal.x0, cal.u0, cal.l_mtc0, cal.stiffness, cal.stiffness / cal.gravity_stiffness, cal.torque_per_stimulation, cal.stim_gain
     );
-    let _ = writeln!(md, "| actuator | controller | perturbation | toppled at [s] | peak abs beta [deg] | RMS beta [deg] | reference peak [deg] | coupling error [deg] | of peak | vs monolithic FMUs [deg] | of peak |");
+    let _ = writeln!(md, "The first 20 s of each case (the E5 files' stop time; the 60 s status follows below):\n\n| actuator | controller | perturbation | toppled at (first 20 s) [s] | peak abs beta, 0-20 s [deg] | RMS beta [deg] | reference peak [deg] | coupling error [deg] | of peak | vs monolithic FMUs [deg] | of peak |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
     let mut worst_pct: f64 = 0.0;
     for (r, mono) in results.iter().zip(&monos) {
@@ -570,28 +506,32 @@ pub fn run(
             .map(|r| r.cosim.clone())
     });
     let _ = writeln!(md, "\nCoupling error of the 1 ms Gauss-Seidel co-simulation against the monolithic reference ({} ms Dormand-Prince steps on the coupled ODE, the delayed measurement Hermite-interpolated from its own trajectory): largest {worst_pct:.2} % of the reference's peak |beta| (target 1 %).\n", REFERENCE_STEP * 1e3);
+    let mut twenty = String::new();
     let _ = writeln!(
-        md,
-        "The paper's claims by the 20 s rule (the verdicts by stability follow below) with the calibrated parameters:\n"
+        twenty,
+        "## Appendix: the 20 s rule\n\nThe rule of the first reproduction, kept for comparison: a loop did better when it was upright at 20 s (the E5 files' stop time) where the other toppled, or both were upright and its peak |beta| over the 20 s was smaller; both toppled: neither. It counts a loop that grows or topples after 20 s as upright. By it, at the E5 calibration:\n"
     );
     let _ = writeln!(
-        md,
+        twenty,
         "- 3. Without feedback the muscle-driven pendulum does not topple: **{}**.",
         yes(c.c3)
     );
-    let _ = writeln!(md, "- 4. With P the muscle pair does better than the torque generator for all three perturbations: **{}**.", yes(c.c4));
+    let _ = writeln!(twenty, "- 4. With P the muscle pair does better than the torque generator for all three perturbations: **{}**.", yes(c.c4));
     let _ = writeln!(
-        md,
+        twenty,
         "- 5. With PID the torque generator does better: **{}**.",
         yes(c.c5)
     );
     let outcome = |t: &Trace| match t.toppled_at {
-        Some(x) => format!("toppled at {x:.2} s"),
-        None => format!("upright, peak {:.2} deg", t.peak_abs().to_degrees()),
+        Some(x) => format!("toppled at {x:.2} s (within 20 s)"),
+        None => format!(
+            "upright at 20 s, peak over 0-20 s {:.2} deg",
+            t.peak_abs().to_degrees()
+        ),
     };
     for mode in ["P", "PID"] {
         let _ = writeln!(
-            md,
+            twenty,
             "
   {mode}, muscles vs torque generator:"
         );
@@ -603,7 +543,7 @@ pub fn run(
             };
             if let (Some(m), Some(t)) = (get(Actuator::Muscles), get(Actuator::Torque)) {
                 let _ = writeln!(
-                    md,
+                    twenty,
                     "  - {p}: muscles {}; torque generator {}.",
                     outcome(&m.cosim),
                     outcome(&t.cosim)
@@ -611,8 +551,6 @@ pub fn run(
             }
         }
     }
-    let _ = writeln!(md, "
-  \"Better\" (20 s rule) means: upright at 20 s where the other toppled, or both upright with the smaller peak |beta|; both toppled: neither. It counts a loop that grows or topples after 20 s as upright; the verdicts by stability below do not.");
     // The unstable equilibrium of the torque generator without feedback: from a small tilt, per
     // perturbation, in-process (the FMUs' coupling), over the long run.
     let tilts = crate::par::map(&PERTURBATIONS, |&(pert, _)| {
@@ -630,48 +568,6 @@ pub fn run(
          t = {} s (growth rate sqrt(m g h / J) = 3.21 1/s).",
         tr.toppled_at.map_or("(did not topple)".to_string(), |t| format!("{t:.3}"))
     );
-    // Robustness across the plausible range.
-    let rob = robustness_on(&grid, progress)?;
-    let _ = writeln!(md, "\nRobustness: each moment arm of the grid with its own calibration (least u0 with stiffness >= {MARGIN} m g h), in-process runs with the FMUs' coupling:\n");
-    let _ = writeln!(
-        md,
-        "| r [m] | x0 | u0 | stim_gain | claim 3 | claim 4 | claim 5 |"
-    );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
-    let mut rcsv = Csv::new(&[
-        "r_moment_m",
-        "x0",
-        "u0",
-        "l_MTC0_m",
-        "stim_gain",
-        "claim3",
-        "claim4",
-        "claim5",
-    ]);
-    for (cal, c) in &rob {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {:.4} | {} | {} | {} |",
-            cal.r_moment,
-            cal.x0,
-            cal.u0,
-            cal.stim_gain,
-            yes(c.c3),
-            yes(c.c4),
-            yes(c.c5)
-        );
-        rcsv.row(&[
-            cal.r_moment.to_string(),
-            cal.x0.to_string(),
-            cal.u0.to_string(),
-            cal.l_mtc0.to_string(),
-            cal.stim_gain.to_string(),
-            c.c3.to_string(),
-            c.c4.to_string(),
-            c.c5.to_string(),
-        ]);
-    }
-    write_atomic(out, "e5_robustness.csv", &rcsv.into_bytes())?;
     // Verdicts by stability: the linear verdicts and the statuses of the long runs.
     let runs: Vec<_> = results
         .iter()
@@ -685,29 +581,15 @@ pub fn run(
     write_atomic(out, "e5_status.csv", &scsv.into_bytes())?;
     let _ = writeln!(
         md,
-        "\n### Claims 3-5 by stability ({} s runs)\n\nCriterion: {}. The simulated status is `upright`, `swaying`, `growing`, `toppled` or `failed` (`src/outcome.rs`): growing when the residual beta(t) - beta(t - T) (T = 1 s for the ramp and 1 Hz, 10 s for 0.1 Hz: the part of the response that does not repeat with the forcing) grows by more than 5 % from the window before the last 10 s to the last 10 s, else upright when the peak |beta| of the last 10 s is within 5 deg of the foot, swaying beyond. The torque generator without feedback is simulated exactly upright, where it never moves (`upright` at the unstable equilibrium; the linear verdict decides).\n\n{table}",
+        "\n### The 18 loops: linear verdict and {} s status\n\nStrict criterion: {}. The simulated status is `upright`, `swaying`, `growing`, `toppled` or `failed` (`src/outcome.rs`): growing when the residual beta(t) - beta(t - T) (T = 1 s for the ramp and 1 Hz, 10 s for 0.1 Hz: the part of the response that does not repeat with the forcing) grows by more than 5 % from the window before the last 10 s to the last 10 s, else upright when the peak |beta| of the last 10 s is within 5 deg of the foot, swaying beyond. The torque generator without feedback is simulated exactly upright, where it never moves (`upright` at the unstable equilibrium; the linear verdict decides).\n\n{table}",
         crate::outcome::LONG_STOP,
         super::e5_verdict::CRITERION
     );
-    let dc = decided.claims;
-    let _ = writeln!(
-        md,
-        "- 3. {}: **{}** (20 s rule: {}).\n- 4. {}: **{}** (20 s rule: {}).\n- 5. {}: **{}** (20 s rule: {}).",
-        super::e5_verdict::numbers(&decided, 3),
-        yes(dc.c3),
-        yes(c.c3),
-        super::e5_verdict::numbers(&decided, 4),
-        yes(dc.c4),
-        yes(c.c4),
-        super::e5_verdict::numbers(&decided, 5),
-        yes(dc.c5),
-        yes(c.c5)
-    );
     super::e5_fig4::write(out, &results, &tilts, &cal)?;
-    let _ = writeln!(md, "\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", crate::outcome::LONG_STOP);
+    let _ = writeln!(md, "\n![Fig. 4](fig4_beta_grid.png)\n\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", crate::outcome::LONG_STOP);
     write_atomic(out, "e5_fig4.md", md.as_bytes())?;
     let mono_md = super::e5_mono::section(&results, &monos);
-    Ok((md, cal, c, rob, decided, mono_md))
+    Ok((md, cal, c, decided, mono_md, results, twenty))
 }
 
 #[cfg(test)]
@@ -734,7 +616,27 @@ mod tests {
     #[test]
     fn calibration_meets_its_criterion() {
         let cal = calibration().unwrap_or_else(|e| unreachable!("{e}"));
-        assert!(cal.stiffness >= MARGIN * cal.gravity_stiffness);
+        // The rule: the anatomical moment arm, and the u0 of K = 1.25 m g h.
+        assert_eq!(cal.r_moment, 0.05);
+        assert!((cal.stiffness / cal.gravity_stiffness - 1.25).abs() < 1e-6);
+        // K independently: the static torque of the pair (S2) by a wider central difference.
+        let p = MuscleParams::default()
+            .validate()
+            .unwrap_or_else(|e| unreachable!("{e}"));
+        let f = |l: f64| {
+            hill_physics::muscle::statics::static_force(&p, cal.u0, l)
+                .unwrap_or_else(|e| unreachable!("{e}"))
+        };
+        let tau = |b: f64| {
+            cal.r_moment * (f(cal.l_mtc0 - cal.r_moment * b) - f(cal.l_mtc0 + cal.r_moment * b))
+        };
+        let k = -(tau(1e-3) - tau(-1e-3)) / 2e-3;
+        let mgh = 50.0 * 9.81 * 0.95;
+        assert!((k / (1.25 * mgh) - 1.0).abs() < 1e-3, "{k}");
+        // The measured human stiffness is reachable by the same rule.
+        let soft = stance::calibrate(&MuscleParams::default(), &PendulumParams::default(), 0.64)
+            .unwrap_or_else(|e| unreachable!("{e}"));
+        assert!((soft.stiffness / soft.gravity_stiffness - 0.64).abs() < 1e-6);
         // Independent check of l_MTC0: the static equilibrium there puts the CE at (1 + x0) l_opt.
         let p = MuscleParams::default()
             .validate()

@@ -1,317 +1,441 @@
-//! The calibration stated and varied (E5): claims 3-5 by stability ([`super::e5_verdict`]) over a
-//! grid of calibration choices (moment arm r x co-contraction u0, the CE at its optimum length
-//! in the upright, x0 = 0), each with its own l_MTC0 and stim_gain (equal static loop gains,
-//! [`crate::stance::calibrate`] step 4), and with the paper's literal muscle gains (stim_gain = 1:
-//! the muscle gains P 1, PID 1 / 0.3 / 0.3 taken as stimulation per rad).
+//! The claims over the calibrations the paper leaves open (E5): moment arm r x intrinsic stiffness
+//! K (the co-contraction u0 that gives it, [`crate::stance::calibrate_stiffness`]), each with both
+//! gain mappings, equal static loop gains (stim_gain = 500 / G, (S4)) and the paper's literal
+//! muscle gains (stim_gain = 1: P 1, PID 1 / 0.3 / 0.3 as stimulation per rad).
 //!
-//! The calibration admits only points with static joint stiffness K >= 1.25 m g h, where the
-//! muscles alone hold the upright statically: that presupposes claim 3. The grid also has points
-//! below it, so the table shows what claim 3 is without that presupposition.
+//! Per calibration and mapping the muscle side of the study ([`MuscleSide`]): the nine muscle loops
+//! run in-process (the FMUs' coupling, [`crate::stance::in_process`]) for
+//! [`super::claims::LONG_HORIZON`] s, their linear verdicts, and the delay part of claim 4 (the
+//! critical delay of the paper's muscle P gains and the share of stable P gains at 0.1 s). The
+//! torque generator does not depend on the calibration: its side ([`TorqueSide`]) is E5's. The
+//! claims are decided by [`super::claims::decide`].
 //!
-//! Per choice and mode the muscle loop's linear verdict is computed; only the linearly stable
-//! loops are simulated (in-process, the FMUs' coupling, all three perturbations), as a linearly
-//! unstable loop is not stable whatever its run gives; until decided: [`SHORT_STOP`] s, and
-//! [`crate::outcome::LONG_STOP`] s when the short run is not clearly decided. The
-//! torque generator does not depend on the calibration: its judged cases are E5's.
+//! Admissible are the calibrations where the muscles alone are stiffer than gravity (K > m g h:
+//! what claim 3 presupposes) with a co-contraction u0 <= [`U0_ADMISSIBLE`]; the measured human
+//! stiffnesses below gravity ([`crate::stance::K_MEASURED`]) are shown apart.
 
-use super::e5::{Claims, MARGIN, MODES, PERTURBATIONS, STEP};
-use super::e5_verdict::{self, Decided};
-use crate::outcome::{classify_times, Measures as Classified, Status, LONG_STOP};
+use super::claims::{self, Delay, Run, Study, Verdicts};
+use super::e5::{MODES, PERTURBATIONS, STEP};
+use super::e5_verdict::{linear_with, pendulum_of, Linear};
+use crate::outcome::{classify_times, Measures};
 use crate::output::Csv;
-use crate::stance::{self, Actuator, Calibration, Setup};
+use crate::stability::delay::{controller, critical_delay, is_stable, Plant};
+use crate::stance::{self, paper_controller, Actuator, Calibration};
 use anyhow::{anyhow, Result};
 use hill_physics::delay_pid::ControllerMode;
-use hill_physics::muscle::{statics, MuscleParams};
-use hill_physics::pendulum::PendulumParams;
+use hill_physics::muscle::MuscleParams;
+use hill_physics::pendulum::{PendulumParams, Perturbation};
 use std::fmt::Write;
 
-/// The moment arms of the grid (m; below 0.05 m no u0 <= 0.5 reaches 1.25 m g h).
-pub const R_CHOICES: [f64; 4] = [0.05, 0.06, 0.07, 0.08];
-/// The co-contractions of the grid.
-pub const U0_CHOICES: [f64; 4] = [0.03, 0.06, 0.12, 0.24];
+/// The moment arms of the family (m).
+pub const R_FAMILY: [f64; 7] = [0.03, 0.04, 0.05, 0.06, 0.08, 0.10, 0.12];
+/// The intrinsic stiffnesses of the family (m g h): the two measured ones, then above gravity.
+pub const K_LEVELS: [f64; 6] = [0.64, 0.91, 1.1, 1.25, 1.5, 2.0];
+/// The largest admissible co-contraction.
+pub const U0_ADMISSIBLE: f64 = 0.5;
+/// The paper's feedback delay (s).
+pub const DELAY: f64 = 0.1;
 
-/// The calibration at (r, u0) with the CE at its optimum in the upright (x0 = 0) and the
-/// stim_gain of equal static loop gains.
-pub fn calibration_at(r: f64, u0: f64) -> Result<Calibration> {
-    let p = MuscleParams::default()
-        .validate()
-        .map_err(|e| anyhow!("{e}"))?;
-    let pend = PendulumParams::default();
-    let l_mtc0 = statics::l_mtc_for(&p, u0, p.l_ce_opt).map_err(|e| anyhow!("{e}"))?;
-    let stiffness = statics::joint_stiffness(&p, u0, r, l_mtc0).map_err(|e| anyhow!("{e}"))?;
-    let g = statics::stimulation_torque_gain(&p, u0, r, l_mtc0).map_err(|e| anyhow!("{e}"))?;
-    Ok(Calibration {
-        r_moment: r,
-        u0,
-        x0: 0.0,
-        l_mtc0,
-        stiffness,
-        gravity_stiffness: pend.m * pend.g * pend.h_cog,
-        torque_per_stimulation: g,
-        stim_gain: 500.0 / g,
-    })
+/// Whether the simulated status counts as "stood": the pendulum stands at the end of the run,
+/// `upright` or `swaying` ([`crate::outcome::Status::stands`]).
+pub fn stood(c: &Measures) -> bool {
+    c.status.stands()
 }
 
-/// The first, shorter run of a grid loop (s): decided when [`clear`].
-pub const SHORT_STOP: f64 = 30.0;
+/// The verdicts' view of a run (`t`, `beta`, topple) with its status and linear verdict.
+pub fn run_of(
+    t: &[f64],
+    beta: &[f64],
+    toppled_at: Option<f64>,
+    p: Perturbation,
+    linear_stable: bool,
+) -> (Run, Measures) {
+    let c = classify_times(t, beta, toppled_at, p);
+    (
+        Run::from_trace(t, beta, toppled_at, stood(&c), linear_stable),
+        c,
+    )
+}
 
-/// A short run is decided when it toppled, or is at rest, or its residual halved from the early
-/// to the late window.
-fn clear(c: &Classified) -> bool {
-    match c.status {
-        Status::Toppled => true,
-        Status::Upright | Status::Swaying => {
-            c.late < 0.5 * c.early || c.early < crate::outcome::FLOOR
+/// The torque side of every study: E5's runs (per perturbation) and delay numbers.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TorqueSide {
+    pub p: Vec<Run>,
+    pub pid: Vec<Run>,
+    pub p_critical: Option<f64>,
+    pub p_share: f64,
+}
+
+/// The muscle side of one study.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MuscleSide {
+    pub none: Vec<Run>,
+    pub p: Vec<Run>,
+    pub pid: Vec<Run>,
+    /// Linear verdicts of none / P / PID at the paper's gains and delay.
+    pub linear: [Linear; 3],
+    pub p_critical: Option<f64>,
+    pub pid_critical: Option<f64>,
+    pub p_share: f64,
+}
+
+impl MuscleSide {
+    pub fn study(&self, t: &TorqueSide) -> Study {
+        Study {
+            muscles_none: self.none.clone(),
+            muscles_p: self.p.clone(),
+            torque_p: t.p.clone(),
+            muscles_pid: self.pid.clone(),
+            torque_pid: t.pid.clone(),
         }
-        Status::Growing | Status::Failed => false,
+    }
+
+    pub fn delay(&self, t: &TorqueSide) -> Delay {
+        Delay {
+            muscles_critical: self.p_critical,
+            torque_critical: t.p_critical,
+            muscles_share: self.p_share,
+            torque_share: t.p_share,
+            delay: DELAY,
+        }
     }
 }
 
-/// One calibration choice with its verdicts.
-#[derive(Debug, Clone)]
-pub struct Choice {
-    pub cal: Calibration,
-    /// Literal gains (stim_gain 1) instead of the equal static loop gains.
-    pub literal: bool,
-    pub decided: Decided,
+/// The muscle P gains of the delay part's share (the E6 range 0 ... 4 /rad, every 0.2).
+pub fn p_gains() -> Vec<f64> {
+    (0..=20).map(|k| 0.2 * k as f64).collect()
 }
 
-impl Choice {
-    pub fn admissible(&self) -> bool {
-        self.cal.stiffness >= MARGIN * self.cal.gravity_stiffness
-    }
+/// The delays of the critical-delay search (s): [`super::e5_delay::delays`].
+fn delays() -> Vec<f64> {
+    super::e5_delay::delays()
 }
 
-/// Judge the muscle loops of the calibrations `cals` (flag: literal gains) against the torque
-/// cases of E5 (`e5`), on all cores.
-pub fn judge(cals: &[(Calibration, bool)], e5: &Decided) -> Result<Vec<Choice>> {
-    let delay = 0.1;
-    // Linear verdicts per (choice, mode).
-    let lin_jobs: Vec<(usize, usize)> = (0..cals.len())
-        .flat_map(|c| (0..MODES.len()).map(move |m| (c, m)))
+/// The muscle sides of the calibrations `jobs` (calibration, muscle parameters, whether the
+/// critical delay of the PID gains is wanted), on all cores. Runs without feedback that differ
+/// only in stim_gain are run once (the output is 0, so the stimulation stays at u0).
+pub fn muscle_sides(jobs: &[(Calibration, MuscleParams, bool)]) -> Result<Vec<MuscleSide>> {
+    let opt = super::e5_delay::options();
+    // Linear verdicts and delay parts, one job per (member, what).
+    let lin_jobs: Vec<(usize, usize)> = (0..jobs.len())
+        .flat_map(|j| (0..MODES.len() + 1).map(move |m| (j, m)))
         .collect();
-    let lins = crate::par::map(&lin_jobs, |&(c, m)| {
-        e5_verdict::linear(Actuator::Muscles, MODES[m].0, &cals[c].0, delay)
+    enum Lin {
+        Mode(Linear),
+        Delay(Option<f64>, Option<f64>, f64),
+    }
+    let lins = crate::par::map(&lin_jobs, |&(j, m)| -> Result<Lin> {
+        let (cal, mp, want_pid) = &jobs[j];
+        if m < MODES.len() {
+            let c = paper_controller(Actuator::Muscles, MODES[m].0, DELAY, cal);
+            return Ok(Lin::Mode(linear_with(Actuator::Muscles, cal, &c, mp)?));
+        }
+        let pend = pendulum_of(cal);
+        let plant = Plant::Muscles(&pend, mp);
+        let crit = |mode| {
+            critical_delay(&delays(), |d| {
+                is_stable(
+                    plant,
+                    &paper_controller(Actuator::Muscles, mode, d, cal),
+                    &opt,
+                )
+            })
+        };
+        let p_crit = crit(ControllerMode::P)?;
+        let pid_crit = if *want_pid {
+            crit(ControllerMode::Pid)?
+        } else {
+            None
+        };
+        let base = paper_controller(Actuator::Muscles, ControllerMode::P, DELAY, cal);
+        let gains = p_gains();
+        let mut stable = 0;
+        for &kp in &gains {
+            let c = controller(&base, ControllerMode::P, DELAY, kp, 0.0);
+            stable += usize::from(is_stable(plant, &c, &opt)?);
+        }
+        Ok(Lin::Delay(
+            p_crit,
+            pid_crit,
+            stable as f64 / gains.len() as f64,
+        ))
     })
     .into_iter()
     .collect::<Result<Vec<_>>>()?;
-    // Simulations of the linearly stable loops.
-    let mut sim_jobs = Vec::new();
-    for (k, &(c, m)) in lin_jobs.iter().enumerate() {
-        if lins[k].stable() {
-            sim_jobs.extend((0..PERTURBATIONS.len()).map(|p| (c, m, p)));
-        }
-    }
-    let setup = |&(c, m, p): &(usize, usize, usize)| {
-        stance::e5_setup(
-            Actuator::Muscles,
-            MODES[m].0,
-            PERTURBATIONS[p].0,
-            &cals[c].0,
-        )
+    // Simulations: (member, mode, perturbation); none shared between members alike but stim_gain.
+    let key = |j: usize, m: usize| -> (u64, u64, u64, bool) {
+        let (c, _, _) = &jobs[j];
+        let sg = if m == 0 { 0 } else { c.stim_gain.to_bits() };
+        (c.r_moment.to_bits(), c.u0.to_bits(), sg, m == 0)
     };
-    // Each distinct run once: without feedback a choice and its literal-gains twin run the same.
-    let keys: Vec<Setup> = sim_jobs.iter().map(|j| run_key(setup(j))).collect();
-    let first: Vec<usize> = keys
-        .iter()
-        .map(|k| keys.iter().position(|x| x == k).unwrap_or(0))
-        .collect();
-    let uniq: Vec<usize> = (0..sim_jobs.len()).filter(|&k| first[k] == k).collect();
-    let runs = crate::par::map(&uniq, |&k| {
-        let (_, _, p) = sim_jobs[k];
-        let s = setup(&sim_jobs[k]);
-        let pert = PERTURBATIONS[p].0;
-        // Until decided: SHORT_STOP s first; the long run when that is not clear.
-        let tr = stance::in_process(&s, SHORT_STOP, STEP, true)?;
-        let short = classify_times(&tr.t, &tr.beta, tr.toppled_at, pert);
-        if clear(&short) {
-            return Ok(short);
-        }
-        let tr = stance::in_process(&s, LONG_STOP, STEP, true)?;
-        Ok(classify_times(&tr.t, &tr.beta, tr.toppled_at, pert))
-    })
-    .into_iter()
-    .collect::<Result<Vec<_>>>()?;
-    let sims: Vec<Classified> = first
-        .iter()
-        .map(|f| uniq.iter().position(|u| u == f).map(|i| runs[i]))
-        .collect::<Option<Vec<_>>>()
-        .ok_or_else(|| anyhow!("calibration grid: a run without its result"))?;
-    let mut out = Vec::new();
-    for (c, &(cal, literal)) in cals.iter().enumerate() {
-        let mut runs = Vec::new();
-        for (m, (_, mname, _)) in MODES.iter().enumerate() {
-            for (p, (_, pname)) in PERTURBATIONS.iter().enumerate() {
-                let sim = sim_jobs
-                    .iter()
-                    .position(|&j| j == (c, m, p))
-                    .map(|k| sims[k]);
-                runs.push((Actuator::Muscles, *mname, *pname, sim));
-                if let Some(t) = e5.get(Actuator::Torque, mname, pname) {
-                    runs.push((Actuator::Torque, *mname, *pname, t.judged.sim));
-                }
+    let mut sim_jobs = Vec::new();
+    for j in 0..jobs.len() {
+        for m in 0..MODES.len() {
+            for p in 0..PERTURBATIONS.len() {
+                sim_jobs.push((j, m, p));
             }
         }
-        // The muscle loops' linear verdicts are those computed above.
-        let known = MODES
-            .iter()
-            .enumerate()
-            .filter_map(|(m, (_, mname, _))| {
-                let k = lin_jobs.iter().position(|&j| j == (c, m))?;
-                Some((Actuator::Muscles, *mname, lins[k]))
-            })
-            .collect();
-        out.push(Choice {
-            cal,
-            literal,
-            decided: e5_verdict::decide_with(&cal, delay, &runs, known)?,
+    }
+    let first: Vec<usize> = sim_jobs
+        .iter()
+        .map(|&(j, m, p)| {
+            sim_jobs
+                .iter()
+                .position(|&(j2, m2, p2)| {
+                    m2 == m && p2 == p && key(j2, m2) == key(j, m) && jobs[j2].1 == jobs[j].1
+                })
+                .unwrap_or(0)
+        })
+        .collect();
+    let uniq: Vec<usize> = (0..sim_jobs.len()).filter(|&k| first[k] == k).collect();
+    let traces = crate::par::map(&uniq, |&k| {
+        let (j, m, p) = sim_jobs[k];
+        let (cal, mp, _) = &jobs[j];
+        let mut s = stance::e5_setup(Actuator::Muscles, MODES[m].0, PERTURBATIONS[p].0, cal);
+        s.muscle = *mp;
+        stance::in_process(&s, claims::LONG_HORIZON, STEP, true)
+    })
+    .into_iter()
+    .collect::<Result<Vec<_>>>()?;
+    let mut out = Vec::new();
+    for j in 0..jobs.len() {
+        let mode_lin = |m: usize| match lins.get(j * (MODES.len() + 1) + m) {
+            Some(Lin::Mode(l)) => Ok(*l),
+            _ => Err(anyhow!("calibration study: a linear verdict is missing")),
+        };
+        let linear = [mode_lin(0)?, mode_lin(1)?, mode_lin(2)?];
+        let Some(Lin::Delay(p_critical, pid_critical, p_share)) =
+            lins.get(j * (MODES.len() + 1) + MODES.len())
+        else {
+            return Err(anyhow!("calibration study: a delay part is missing"));
+        };
+        let runs = |m: usize| -> Result<Vec<Run>> {
+            (0..PERTURBATIONS.len())
+                .map(|p| {
+                    let k = sim_jobs
+                        .iter()
+                        .position(|&x| x == (j, m, p))
+                        .ok_or_else(|| anyhow!("calibration study: a run is missing"))?;
+                    let u = uniq
+                        .iter()
+                        .position(|&u| u == first[k])
+                        .ok_or_else(|| anyhow!("calibration study: a run is missing"))?;
+                    let tr = &traces[u];
+                    let pert = PERTURBATIONS[p].0;
+                    Ok(run_of(&tr.t, &tr.beta, tr.toppled_at, pert, linear[m].stable()).0)
+                })
+                .collect()
+        };
+        out.push(MuscleSide {
+            none: runs(0)?,
+            p: runs(1)?,
+            pid: runs(2)?,
+            linear,
+            p_critical: *p_critical,
+            pid_critical: *pid_critical,
+            p_share: *p_share,
         });
     }
     Ok(out)
 }
 
-/// The setup of a grid run as far as the run depends on it: without feedback the controller
-/// output is 0, so its stimulation change stim_gain * 0 = 0 (`DelayPidParams::stimulation`) leaves
-/// both stimulations at u0 and never saturates the anti-windup, whatever the (finite) stim_gain:
-/// the run is the same for every stim_gain, which is set to 1 here.
-fn run_key(s: Setup) -> Setup {
-    let mut k = s;
-    if k.controller.controller == ControllerMode::None && k.controller.stim_gain.is_finite() {
-        k.controller.stim_gain = 1.0;
+/// One member of the family with its verdicts.
+#[derive(Debug, Clone)]
+pub struct Member {
+    pub cal: Calibration,
+    /// The stiffness level K / m g h it was calibrated to.
+    pub k_rel: f64,
+    pub literal: bool,
+    pub side: MuscleSide,
+    pub verdicts: Verdicts,
+}
+
+impl Member {
+    /// Stiffer than gravity with an admissible co-contraction.
+    pub fn admissible(&self) -> bool {
+        self.k_rel > 1.0 && self.cal.u0 <= U0_ADMISSIBLE
     }
-    k
-}
-
-fn yes(b: bool) -> &'static str {
-    if b {
-        "holds"
-    } else {
-        "does not hold"
+    /// At one of the measured human stiffnesses.
+    pub fn measured(&self) -> bool {
+        self.k_rel < 1.0
     }
 }
 
-/// The worst muscle root of a mode of a choice ("a +- bi").
-fn root(c: &Choice, mode: &str) -> String {
-    c.decided
-        .get(Actuator::Muscles, mode, "ramp")
-        .map_or("-".into(), |x| {
-            crate::stability::report::format_root(x.judged.linear.root)
-        })
-}
+/// A level of the family that no calibration has: (r, K / m g h) and, when the least u0 of
+/// [`stance::U0_RANGE`] already makes the pair stiffer than K, that stiffness (m g h); `None` when
+/// no u0 reaches K.
+pub type Unreachable = (f64, f64, Option<f64>);
 
-/// Run the study at the E5 calibration `cal` and over the grid; the Markdown section and the CSV.
-pub fn run(cal: &Calibration, e5: &Decided) -> Result<(String, Csv, Vec<Choice>)> {
-    // The E5 calibration with the literal gains first, unless it is a point of the grid.
-    let on_grid = cal.x0 == 0.0
-        && R_CHOICES.iter().any(|&r| (r - cal.r_moment).abs() < 1e-12)
-        && U0_CHOICES.iter().any(|&u| (u - cal.u0).abs() < 1e-12);
+/// The planned members: calibration, K / m g h, literal gains.
+pub type Planned = Vec<(Calibration, f64, bool)>;
+
+/// Relative tolerance of a calibration's stiffness against its level.
+const K_TOLERANCE: f64 = 1e-6;
+
+/// The family of calibrations ([`R_FAMILY`] x [`K_LEVELS`], both mappings) with the levels no
+/// calibration has: not reached by any u0, or exceeded already at the least u0 (then the level
+/// is not what the calibration gives, and it would repeat the calibration of a stiffer level).
+pub fn family() -> Result<(Planned, Vec<Unreachable>)> {
+    let (mp, pend) = (MuscleParams::default(), PendulumParams::default());
     let mut cals = Vec::new();
-    if !on_grid {
-        cals.push((
-            Calibration {
-                stim_gain: 1.0,
-                ..*cal
-            },
-            true,
-        ));
-    }
-    for &r in &R_CHOICES {
-        for &u0 in &U0_CHOICES {
-            let c = calibration_at(r, u0)?;
-            cals.push((c, false));
-            cals.push((
-                Calibration {
-                    stim_gain: 1.0,
-                    ..c
-                },
-                true,
-            ));
+    let mut unreachable = Vec::new();
+    for &r in &R_FAMILY {
+        for &k in &K_LEVELS {
+            match stance::calibrate_stiffness(&mp, &pend, r, k) {
+                Ok(c) => {
+                    let k_got = c.stiffness / c.gravity_stiffness;
+                    if (k_got - k).abs() > K_TOLERANCE * k {
+                        unreachable.push((r, k, Some(k_got)));
+                        continue;
+                    }
+                    cals.push((c, k, false));
+                    cals.push((
+                        Calibration {
+                            stim_gain: 1.0,
+                            ..c
+                        },
+                        k,
+                        true,
+                    ));
+                }
+                Err(_) => unreachable.push((r, k, None)),
+            }
         }
     }
-    let choices = judge(&cals, e5)?;
+    Ok((cals, unreachable))
+}
+
+/// Decide the claims over the family against the torque side `t`.
+pub fn run(t: &TorqueSide) -> Result<(Vec<Member>, Vec<Unreachable>)> {
+    let (cals, unreachable) = family()?;
+    let jobs: Vec<_> = cals
+        .iter()
+        .map(|(c, _, _)| (*c, MuscleParams::default(), false))
+        .collect();
+    let sides = muscle_sides(&jobs)?;
+    let members = cals
+        .into_iter()
+        .zip(sides)
+        .map(|((cal, k_rel, literal), side)| {
+            let verdicts = claims::decide(&side.study(t), Some(&side.delay(t)), None);
+            Member {
+                cal,
+                k_rel,
+                literal,
+                side,
+                verdicts,
+            }
+        })
+        .collect();
+    Ok((members, unreachable))
+}
+
+/// "holds in n of m" for the paper and the strict sense of `f` over `members`.
+pub fn shares(members: &[&Member], f: impl Fn(&Verdicts) -> Option<claims::Verdict>) -> String {
+    let v: Vec<claims::Verdict> = members.iter().filter_map(|m| f(&m.verdicts)).collect();
+    format!(
+        "{} / {} of {}",
+        v.iter().filter(|x| x.paper).count(),
+        v.iter().filter(|x| x.strict).count(),
+        v.len()
+    )
+}
+
+fn yn(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+fn crit(x: Option<f64>) -> String {
+    x.map_or("none".into(), |d| format!("{d:.4}"))
+}
+
+/// The table (Markdown) and the CSV of the family.
+pub fn table(members: &[Member]) -> (String, Csv) {
     let mut md = String::new();
-    let mut csv = Csv::new(&[
-        "r_moment_m",
-        "u0",
-        "x0",
-        "l_MTC0_m",
-        "stiffness_over_mgh",
-        "admissible",
-        "stim_gain",
-        "literal_gains",
-        "muscle_none_root",
-        "muscle_p_root",
-        "muscle_pid_root",
-        "claim3",
-        "claim4",
-        "claim5",
-    ]);
     let _ = writeln!(
         md,
-        "| r [m] | u0 | K / m g h | admissible | stim_gain | muscles none root | P root | PID root | claim 3 | claim 4 | claim 5 |"
+        "| r [m] | K / m g h | x0 | u0 | mapping | adm. | P root | PID root | P crit. delay [s] | 3 | 4 | 4 delay | 5 at the gains |"
     );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|");
-    for c in &choices {
-        let k = c.cal.stiffness / c.cal.gravity_stiffness;
-        let cl = c.decided.claims;
-        let sg = if c.literal {
-            "1 (literal)".to_string()
-        } else {
-            format!("{:.4}", c.cal.stim_gain)
-        };
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let mut csv = Csv::new(&[
+        "r_moment_m",
+        "stiffness_over_mgh",
+        "x0",
+        "u0",
+        "l_MTC0_m",
+        "stim_gain",
+        "literal_gains",
+        "admissible",
+        "muscle_none_rightmost_re",
+        "muscle_p_rightmost_re",
+        "muscle_pid_rightmost_re",
+        "muscle_p_critical_delay_s",
+        "muscle_p_stable_share_at_0.1s",
+        "claim3_paper",
+        "claim3_strict",
+        "claim4_paper",
+        "claim4_strict",
+        "claim4_fig_horizon",
+        "claim4_long_horizon",
+        "claim4_delay_paper",
+        "claim4_delay_strict",
+        "claim5_paper_at_the_gains",
+        "claim5_strict",
+    ]);
+    let pv = |v: claims::Verdict| format!("{} / {}", yn(v.paper), yn(v.strict));
+    for m in members {
+        let v = &m.verdicts;
+        let d = v.c4_delay.unwrap_or(claims::Verdict {
+            paper: false,
+            strict: false,
+        });
+        let root = |k: usize| crate::stability::report::format_root(m.side.linear[k].root);
         let _ = writeln!(
             md,
-            "| {} | {} | {k:.2} | {} | {sg} | {} | {} | {} | {} | {} | {} |",
-            c.cal.r_moment,
-            c.cal.u0,
-            if c.admissible() { "yes" } else { "no" },
-            root(c, "none"),
-            root(c, "P"),
-            root(c, "PID"),
-            yes(cl.c3),
-            yes(cl.c4),
-            yes(cl.c5)
+            "| {} | {} | {} | {:.4} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            m.cal.r_moment,
+            m.k_rel,
+            m.cal.x0,
+            m.cal.u0,
+            if m.literal { "literal" } else { "equal" },
+            yn(m.admissible()),
+            root(1),
+            root(2),
+            crit(m.side.p_critical),
+            pv(v.c3),
+            pv(v.c4),
+            pv(d),
+            pv(v.c5)
         );
         csv.row(&[
-            c.cal.r_moment.to_string(),
-            c.cal.u0.to_string(),
-            c.cal.x0.to_string(),
-            c.cal.l_mtc0.to_string(),
-            format!("{k:.4}"),
-            c.admissible().to_string(),
-            c.cal.stim_gain.to_string(),
-            c.literal.to_string(),
-            root(c, "none"),
-            root(c, "P"),
-            root(c, "PID"),
-            cl.c3.to_string(),
-            cl.c4.to_string(),
-            cl.c5.to_string(),
+            m.cal.r_moment.to_string(),
+            m.k_rel.to_string(),
+            m.cal.x0.to_string(),
+            format!("{:.6}", m.cal.u0),
+            format!("{:.6}", m.cal.l_mtc0),
+            format!("{:.6}", m.cal.stim_gain),
+            m.literal.to_string(),
+            m.admissible().to_string(),
+            format!("{:.6}", m.side.linear[0].abscissa),
+            format!("{:.6}", m.side.linear[1].abscissa),
+            format!("{:.6}", m.side.linear[2].abscissa),
+            crit(m.side.p_critical),
+            format!("{:.4}", m.side.p_share),
+            v.c3.paper.to_string(),
+            v.c3.strict.to_string(),
+            v.c4.paper.to_string(),
+            v.c4.strict.to_string(),
+            v.c4_fig.to_string(),
+            v.c4_long.to_string(),
+            d.paper.to_string(),
+            d.strict.to_string(),
+            v.c5.paper.to_string(),
+            v.c5.strict.to_string(),
         ]);
     }
-    Ok((md, csv, choices))
-}
-
-/// The choice at the E5 calibration's r and u0 with the literal gains.
-pub fn literal_at<'a>(choices: &'a [Choice], cal: &Calibration) -> Option<&'a Choice> {
-    choices.iter().find(|c| {
-        c.literal
-            && (c.cal.r_moment - cal.r_moment).abs() < 1e-12
-            && (c.cal.u0 - cal.u0).abs() < 1e-12
-    })
-}
-
-/// In how many of `choices` (filtered by `keep`) each claim holds: (n, claim 3, 4, 5).
-pub fn count(choices: &[Choice], keep: impl Fn(&Choice) -> bool) -> (usize, usize, usize, usize) {
-    let kept: Vec<&Claims> = choices
-        .iter()
-        .filter(|c| keep(c))
-        .map(|c| &c.decided.claims)
-        .collect();
-    (
-        kept.len(),
-        kept.iter().filter(|c| c.c3).count(),
-        kept.iter().filter(|c| c.c4).count(),
-        kept.iter().filter(|c| c.c5).count(),
-    )
+    (md, csv)
 }

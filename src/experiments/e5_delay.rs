@@ -93,9 +93,38 @@ struct Row {
     paper: f64,
 }
 
+/// What the claims take from the sweep: per loop of [`LOOPS`] (torque P, torque PID, muscle P,
+/// muscle PID) the critical delay of the paper's gains and the share of stable gains at 0.1 s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Summary {
+    pub critical: [Option<f64>; 4],
+    pub share_at_0_1: [f64; 4],
+}
+
+/// A critical delay at the sweep's last delay is censored: the loop is stable there, the
+/// critical delay is at least that.
+pub fn censored(x: Option<f64>) -> bool {
+    x.is_some_and(|d| d >= delays().last().copied().unwrap_or(f64::INFINITY) - 1e-12)
+}
+
+/// A critical delay in words: "none" (stable at no delay of the sweep), ">= 0.3" (censored at
+/// the sweep's edge) or the value.
+pub fn critical_text(x: Option<f64>) -> String {
+    match x {
+        None => "none".into(),
+        Some(d) if censored(x) => format!(">= {d:.3} (censored: the sweep's edge)"),
+        Some(d) => format!("{d:.4}"),
+    }
+}
+
 /// Run the sweep, write `e5_delay_sweep.csv`, `e5_delay_critical.csv` and `fig5_delay_sweep`;
-/// returns the report's paragraph.
-pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result<String> {
+/// returns the report's paragraph and the [`Summary`].
+pub fn run(
+    root: &Path,
+    fmu_dir: &Path,
+    out: &Path,
+    cal: &Calibration,
+) -> Result<(String, Summary)> {
     let pend = pendulum_of(cal);
     let m = MuscleParams::default();
     let opt = options();
@@ -219,12 +248,21 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
         "actuator",
         "controller",
         "largest_grid_delay_with_a_stable_gain_s",
+        "largest_grid_delay_censored",
         "paper_gains_critical_delay_s",
+        "paper_gains_critical_delay_censored",
     ]);
     let fmt = |x: Option<f64>| x.map_or("none".to_string(), |d| format!("{d:.4}"));
     for (li, (any, paper)) in crit.iter().enumerate() {
         let (a, _, name) = LOOPS[li];
-        ccsv.row(&[format!("{a:?}"), name.into(), fmt(*any), fmt(*paper)]);
+        ccsv.row(&[
+            format!("{a:?}"),
+            name.into(),
+            fmt(*any),
+            censored(*any).to_string(),
+            fmt(*paper),
+            censored(*paper).to_string(),
+        ]);
     }
     write_atomic(out, "e5_delay_critical.csv", &ccsv.into_bytes())?;
     let spots = spot_checks(root, fmu_dir, cal, &crit)?;
@@ -266,15 +304,16 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
             frac(li, 0.1),
             frac(li, 0.2),
             frac(li, 0.3),
-            fmt(*any),
-            fmt(*paper)
+            critical_text(*any),
+            critical_text(*paper)
         );
     }
     let pick = |li: usize| crit[li].1.unwrap_or(0.0);
     let upto = |x: Option<f64>| {
-        x.map_or("stable at no delay".to_string(), |d| {
-            format!("stable up to {d:.3} s")
-        })
+        x.map_or(
+            "stable at no delay of the sweep (at 0 s marginal, Re s = 0)".to_string(),
+            |d| format!("stable up to {d:.3} s"),
+        )
     };
     let _ = writeln!(
         md,
@@ -296,7 +335,16 @@ pub fn run(root: &Path, fmu_dir: &Path, out: &Path, cal: &Calibration) -> Result
          (Kp < m g h is unstable for any delay).\n"
     );
     md.push_str(&spots);
-    Ok(md)
+    let summary = Summary {
+        critical: [crit[0].1, crit[1].1, crit[2].1, crit[3].1],
+        share_at_0_1: [
+            frac(0, 0.1) / 100.0,
+            frac(1, 0.1) / 100.0,
+            frac(2, 0.1) / 100.0,
+            frac(3, 0.1) / 100.0,
+        ],
+    };
+    Ok((md, summary))
 }
 
 fn verdict_sentence(mp: f64, tp: f64, mpid: f64, tpid: f64) -> String {
@@ -377,7 +425,9 @@ fn spot_checks(
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "Spot checks through the FMUs (paper's gains, ramp, {LONG_STOP} s, status as in E5):\n"
+        "Spot checks through the FMUs (paper's gains, ramp, {LONG_STOP} s, status as in E5; agreement \
+         as in E6, `stability::e6agree::agrees`: a linearly unstable loop agrees unless it is \
+         `upright`, a stable one unless it grows or topples):\n"
     );
     let _ = writeln!(
         md,
@@ -388,7 +438,7 @@ fn spot_checks(
     for (&(li, d), r) in jobs.iter().zip(results) {
         let (lin, status, toppled) = r?;
         let (a, _, name) = LOOPS[li];
-        let same = lin == status.stands();
+        let same = crate::stability::e6agree::agrees(lin, status) == Some(true);
         agree += usize::from(same);
         let sim = toppled.map_or(status.as_str().to_string(), |t| {
             format!("toppled at {t:.2} s")
@@ -402,11 +452,11 @@ fn spot_checks(
     }
     let _ = writeln!(
         md,
-        "\n{agree} of {} spot checks agree. A linearly unstable muscle loop whose run settles is the \
+        "\n{agree} of {} spot checks agree. A linearly unstable muscle loop whose run ends `upright` is the \
          force-velocity kink: the verdict takes the worst branch combination (both muscles concentric), while \
          the motion after the ramp runs mostly on the stable mixed branch (one muscle shortening, the other \
-         lengthening); from a larger disturbance the same loop can grow (E5's muscle P loop: settled for the \
-         0.1 Hz sine, toppled after the ramp and at 1 Hz).\n",
+         lengthening); from a larger disturbance the same loop can grow (E5's status table gives the \
+         runs of the paper's gains).\n",
         jobs.len()
     );
     Ok(md)
@@ -446,7 +496,7 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
     };
     frac.push(marker(0.0, 100.0));
     paper.push(marker(-2.0, 2.0));
-    censored(rows, &mut frac, &mut paper);
+    censored_marks(rows, &mut frac, &mut paper);
     paper.push(Trace {
         label: "Re s = 0".into(),
         xy: vec![(0.0, 0.0), (0.3, 0.0)],
@@ -488,7 +538,7 @@ fn figure(out: &Path, rows: &[Row]) -> Result<()> {
 /// The censored values of `fig5_delay_sweep` as rings: the stable share at the last delay where
 /// it is still above 0 (the largest stable delay lies beyond the sweep), and the paper's gains'
 /// rightmost real parts outside the drawn +-2 1/s (at the edge).
-fn censored(rows: &[Row], frac: &mut Vec<Trace>, paper: &mut Vec<Trace>) {
+fn censored_marks(rows: &[Row], frac: &mut Vec<Trace>, paper: &mut Vec<Trace>) {
     let last = rows
         .iter()
         .map(|r| r.delay)

@@ -55,6 +55,16 @@ pub fn pendulum_of(cal: &Calibration) -> PendulumParams {
 
 /// The linear verdict of the loop with the controller `c` (its delay, gains, u0, stim_gain).
 pub fn linear_of(actuator: Actuator, cal: &Calibration, c: &DelayPidParams) -> Result<Linear> {
+    linear_with(actuator, cal, c, &MuscleParams::default())
+}
+
+/// [`linear_of`] with the muscle parameters `mp`.
+pub fn linear_with(
+    actuator: Actuator,
+    cal: &Calibration,
+    c: &DelayPidParams,
+    mp: &MuscleParams,
+) -> Result<Linear> {
     let pend = pendulum_of(cal);
     let opt = Options::default();
     Ok(match actuator {
@@ -67,7 +77,7 @@ pub fn linear_of(actuator: Actuator, cal: &Calibration, c: &DelayPidParams) -> R
             }
         }
         Actuator::Muscles => {
-            let ms = stability::muscle_loop(&pend, &MuscleParams::default(), c, &opt)?;
+            let ms = stability::muscle_loop(&pend, mp, c, &opt)?;
             let (name, worst) = ms
                 .branches()
                 .into_iter()
@@ -161,10 +171,11 @@ pub fn claims(get: &dyn Fn(Actuator, &str, &str) -> Option<Judged>) -> Claims {
 /// The criterion in words, for the report.
 pub const CRITERION: &str = "a loop is stable when its linearization at the upright has its \
 rightmost root in Re s < 0 (muscles: on every branch combination of the force-velocity kink) and \
-its simulated 60 s run settles (the peak of the non-repeating residual beta(t) - beta(t - T) in \
-the last 10 s at least 1 % below that in 10-20 s); a stable loop is better than an unstable one, and of two \
-stable loops the one with the smaller peak |beta| is better; a toppled or growing loop is never \
-better";
+its simulated 60 s run stands, `upright` or `swaying` (`src/outcome.rs`: it did not topple, and the \
+peak of the non-repeating residual beta(t) - beta(t - T) does not grow by more than 5 % from the \
+window before the last 10 s to the last 10 s); a stable loop is better than an unstable one, and \
+of two stable loops the one with the smaller peak |beta| is better; a toppled or growing loop is \
+never better";
 
 /// One judged case of E5.
 #[derive(Debug, Clone, Copy, PartialEq)]

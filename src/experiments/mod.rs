@@ -1,5 +1,6 @@
 //! The paper's experiments (docs/experiments.md).
 
+pub mod claims;
 pub mod e1;
 pub mod e2;
 pub mod e3;
@@ -9,10 +10,13 @@ pub mod e5_calgrid;
 pub mod e5_delay;
 pub mod e5_fig4;
 pub mod e5_mono;
+pub mod e5_search;
+pub mod e5_sensitivity;
 pub mod e5_verdict;
 pub mod figures;
 pub mod muscle_curves;
 pub mod report;
+pub mod report_text;
 
 use crate::master::monolithic::{Monolithic, Options};
 use crate::master::{Loaded, Prepared, RunResult, Value};

@@ -14,7 +14,15 @@ fn params() -> ValidParams {
 }
 
 fn calibrated() -> (PendulumParams, crate::stance::Calibration) {
-    let cal = crate::experiments::e5::calibration().unwrap_or_else(|e| panic!("{e}"));
+    // The first reproduction's E5 point (r 0.08 m, u0 0.06, x0 0), at which the pinned roots
+    // were measured; the E5 calibration now follows the rule of `stance::calibrate`.
+    let cal = crate::stance::calibration_at(
+        &MuscleParams::default(),
+        &PendulumParams::default(),
+        0.08,
+        0.06,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
     let p = PendulumParams {
         r_moment: cal.r_moment,
         l_mtc0: cal.l_mtc0,
