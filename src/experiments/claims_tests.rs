@@ -101,3 +101,22 @@ fn the_delay_part_needs_both_measures() {
     };
     assert!(d.paper());
 }
+
+#[test]
+fn strictly_a_growing_or_unstable_loop_is_never_better() {
+    let stable = up(0.2);
+    // Stood for 60 s with a small peak, but growing (the status does not stand).
+    let growing = Run {
+        stood: false,
+        ..up(0.01)
+    };
+    assert!(!better_strict(&growing, &stable) && better_strict(&stable, &growing));
+    // Upright in simulation but linearly unstable (e.g. exactly upright): not stable.
+    let unstable = Run {
+        linear_stable: false,
+        ..up(0.0)
+    };
+    assert!(!unstable.stable() && better_strict(&stable, &unstable));
+    // Two stable loops: the smaller 60 s peak wins.
+    assert!(better_strict(&up(0.1), &stable) && !better_strict(&stable, &up(0.1)));
+}

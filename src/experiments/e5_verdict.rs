@@ -1,4 +1,6 @@
-//! Claims 3-5 of the paper (docs/experiments.md) decided by stability.
+//! The strict (stability) judgement of each E5 loop (docs/experiments.md): the linear verdict and
+//! the simulated status side by side, and the table of the 18 loops. The claims themselves are
+//! decided in one place, [`super::claims`] (strict: [`super::claims::better_strict`]).
 //!
 //! A loop (actuator, controller) with one perturbation is **stable** when both
 //! - its linearization at the upright is asymptotically stable: the rightmost characteristic root
@@ -6,16 +8,7 @@
 //!   combination of the force-velocity kink, the worst root decides), and
 //! - the simulated run of [`crate::outcome::LONG_STOP`] s stands (`upright` or `swaying`,
 //!   [`crate::outcome::classify`]).
-//!
-//! [`better`]: a is better than b when a is stable and b is not, or both are stable and a has the
-//! smaller peak |beta| over the long run. A toppled or growing loop is never better, also not
-//! when it topples later than the other.
-//!
-//! - Claim 3 holds when the muscle pair without feedback is stable for all three perturbations.
-//! - Claim 4 holds when with P the muscle pair is better than the torque generator for all three.
-//! - Claim 5 holds when with PID the torque generator is better than the muscle pair for all three.
 
-use super::e5::Claims;
 use crate::outcome::{classify_times, Measures as Classified, Status, LONG_STOP};
 use crate::output::Csv;
 use crate::stability::report::format_root;
@@ -147,27 +140,6 @@ impl Judged {
     }
 }
 
-/// a is better than b (module doc).
-pub fn better(a: &Judged, b: &Judged) -> bool {
-    a.stable() && (!b.stable() || a.peak() < b.peak())
-}
-
-/// The verdicts on claims 3-5 from the judged loops `get(actuator, mode, perturbation)`.
-pub fn claims(get: &dyn Fn(Actuator, &str, &str) -> Option<Judged>) -> Claims {
-    let all = |f: &dyn Fn(&str) -> bool| super::e5::PERTURBATIONS.iter().all(|(_, p)| f(p));
-    let pair = |mode: &str, p: &str| {
-        (
-            get(Actuator::Muscles, mode, p),
-            get(Actuator::Torque, mode, p),
-        )
-    };
-    Claims {
-        c3: all(&|p| get(Actuator::Muscles, "none", p).is_some_and(|j| j.stable())),
-        c4: all(&|p| matches!(pair("P", p), (Some(m), Some(t)) if better(&m, &t))),
-        c5: all(&|p| matches!(pair("PID", p), (Some(m), Some(t)) if better(&t, &m))),
-    }
-}
-
 /// The criterion in words, for the report.
 pub const CRITERION: &str = "a loop is stable when its linearization at the upright has its \
 rightmost root in Re s < 0 (muscles: on every branch combination of the force-velocity kink) and \
@@ -186,11 +158,10 @@ pub struct Case {
     pub judged: Judged,
 }
 
-/// The judged cases of one study and the claims they decide.
+/// The judged cases of one study.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Decided {
     pub cases: Vec<Case>,
-    pub claims: Claims,
 }
 
 impl Decided {
@@ -254,13 +225,7 @@ pub fn decide_with(
             judged: Judged { linear: l, sim },
         });
     }
-    let c = claims(&|a, m, p| {
-        cases
-            .iter()
-            .find(|c| c.actuator == a && c.mode == m && c.perturbation == p)
-            .map(|c| c.judged)
-    });
-    Ok(Decided { cases, claims: c })
+    Ok(Decided { cases })
 }
 
 /// The status of a long co-simulation ([`crate::outcome`]).
@@ -407,18 +372,12 @@ mod tests {
     }
 
     #[test]
-    fn a_toppled_or_growing_loop_is_never_better() {
-        let late = judged(0.2, Status::Toppled, 0.5);
-        let early = judged(0.5, Status::Toppled, 0.5);
-        assert!(!better(&late, &early), "toppling later is not better");
-        let growing = judged(0.1, Status::Growing, 0.01);
-        let stable = judged(-0.1, Status::Upright, 0.2);
-        assert!(!better(&growing, &stable) && better(&stable, &growing));
+    fn a_loop_is_stable_only_when_linearly_stable_and_standing() {
+        assert!(judged(-0.1, Status::Upright, 0.2).stable());
+        assert!(judged(-0.1, Status::Swaying, 0.2).stable());
+        assert!(!judged(-0.1, Status::Growing, 0.01).stable());
+        assert!(!judged(-0.1, Status::Toppled, 0.5).stable());
         // Upright in simulation but linearly unstable (e.g. exactly upright): not stable.
-        let upright = judged(3.2, Status::Upright, 0.0);
-        assert!(!upright.stable() && better(&stable, &upright));
-        // Two stable loops: the smaller peak wins.
-        let small = judged(-0.01, Status::Upright, 0.1);
-        assert!(better(&small, &stable) && !better(&stable, &small));
+        assert!(!judged(3.2, Status::Upright, 0.0).stable());
     }
 }
