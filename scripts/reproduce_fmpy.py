@@ -319,10 +319,11 @@ def e5(out, stop=None):
     """Fig. 4 through fmpy: the 18 cases for outcome.LONG_STOP s (the files say 20 s); the status
     of each run by scripts/outcome.py, the verdicts by scripts/claims.py, the same rules as the Rust
     report (src/experiments/claims.rs)."""
+    stop = stop or outcome.LONG_STOP
     res, full = {}, {}
     for act, label in (("torque", "Torque"), ("muscles", "Muscles")):
         exp = cosim.load_experiment(EXP / f"e5_{act}.json")
-        exp["stop"] = stop or outcome.LONG_STOP
+        exp["stop"] = stop
         with cosim.Prepared(exp) as prep:
             for case, s in prep.points():
                 r = prep.run(s)
@@ -352,7 +353,8 @@ def e5(out, stop=None):
         peak, rms = np.degrees(np.abs(b[first]).max()), np.degrees(np.sqrt(np.mean(b[first] ** 2)))
         top20 = "-" if top is None or top > claims.FIG_HORIZON else f"{top:.3f}"
         rows.append([act, mode, pert, top20, f"{peak:.6f}", f"{rms:.6f}"])
-        md.append(f"| {act} | {mode} | {pert} | {'-' if top is None else f'{top:.3f}'} | {peak:.3f} | {rms:.3f} |")
+        top_run = full[(act, mode, pert)][2]
+        md.append(f"| {act} | {mode} | {pert} | {'-' if top_run is None else f'{top_run:.3f}'} | {peak:.3f} | {rms:.3f} |")
     write_csv(out / "e5_table.csv", ["actuator", "controller", "perturbation", "toppled_at_s", "peak_abs_beta_deg", "rms_beta_deg"], rows)
     perts = ["ramp", "1 Hz", "0.1 Hz"]
     md += ["", "Stance outcome of the 60 s runs (e5_status.csv; scripts/outcome.py): "

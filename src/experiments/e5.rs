@@ -586,7 +586,22 @@ pub fn run(
         super::e5_verdict::CRITERION
     );
     super::e5_fig4::write(out, &results, &tilts, &cal)?;
-    let _ = writeln!(md, "\n![Fig. 4](fig4_beta_grid.png)\n\nFigure: `fig4_beta_grid.png` / `.svg` (columns: ramp, 1 Hz, 0.1 Hz; per controller none / P / PID a row of beta and the foot angle alpha, a row of the joint torque and a row of the muscle stimulations, over the {} s runs; the torque generator without feedback also from a tilt of {TILT_DEG} deg). Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces (20 s): `e5_traces/`.", crate::outcome::LONG_STOP);
+    let _ = writeln!(
+        md,
+        "\n![Fig. 4](fig4_beta_grid.png)\n\nFigure: `fig4_beta_grid.png` / `.svg`, the paper's \
+         layout: rows ramp / 1 Hz / 0.1 Hz, columns no feedback / P / PID; beta of both actuators \
+         with the foot angle alpha over the {} s runs, a topple marked by a cross at the end of \
+         its trace, the 1 Hz row pale with its envelope over the forcing periods; the torque \
+         generator without feedback also from a tilt of {TILT_DEG} deg.\n\n\
+         ![Fig. 4, 1 Hz zoom](fig4_1hz_zoom.png)\n\n\
+         `fig4_1hz_zoom`: the 1 Hz runs at full resolution over the first and the last {} s.\n\n\
+         ![Fig. 4, torque and stimulation](fig4_torque_stim.png)\n\n\
+         `fig4_torque_stim`: per perturbation the joint torque of both actuators and the muscle \
+         pair's stimulations. Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces \
+         (20 s): `e5_traces/`.",
+        crate::outcome::LONG_STOP,
+        super::e5_fig4::ZOOM
+    );
     write_atomic(out, "e5_fig4.md", md.as_bytes())?;
     let mono_md = super::e5_mono::section(&results, &monos);
     Ok((md, cal, c, decided, mono_md, results, twenty))

@@ -203,7 +203,7 @@ fn section(vs: &[Variant]) -> String {
                     c.join(", ")
                 }
             }
-            _ => "not calibrated".into(),
+            _ => "not calibrated: no u0 <= 0.99 gives K = 1.25 m g h at r = 0.05 m".into(),
         };
         let _ = writeln!(
             md,
@@ -215,6 +215,13 @@ fn section(vs: &[Variant]) -> String {
             v.side.as_ref().map_or("-".into(), |s| crit(s.pid_critical)),
         );
     }
+    md.push_str(
+        "\nHatze's eta scales the activation's length factor as u0 does, so the recalibration \
+         absorbs it (u0 changes by 1 / factor, the loop does not). The serial damping and the \
+         eccentric parameters do not enter the static calibration (u0 stays); the critical delays \
+         are those of the worst branch of the force-velocity kink, so a parameter of the other \
+         branch can leave them unchanged.\n",
+    );
     md
 }
 
