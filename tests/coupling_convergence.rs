@@ -94,7 +94,7 @@ fn variable_steps_with_rollback_meet_the_reference_with_fewer_steps() {
     let mut loaded = Loaded::from_file(&root.join("experiments/e5_muscles.json")).unwrap();
     loaded.exp.stop = STOP;
     loaded.exp.variable_step = Some(hill_cosim::master::experiment::VariableStep {
-        tolerance: 1e-6,
+        tolerance: 1e-7,
         min_step: 1e-4,
         max_step: 2e-2,
     });
@@ -121,7 +121,8 @@ fn variable_steps_with_rollback_meet_the_reference_with_fewer_steps() {
         "variable steps: {steps} accepted steps for {STOP} s, max |delta beta| {:.3e} of peak",
         worst / reference.peak_abs()
     );
-    // Measured: 535 steps, 6.1e-4 of peak.
+    // Measured at the E5 calibration (r 0.05 m): 976 steps, 2.5e-4 of peak (at tolerance 1e-6
+    // 411 steps, 2.4e-3 of peak; the former calibration r 0.08 m gave 535 steps, 6.1e-4).
     assert!(worst < 2e-3 * reference.peak_abs());
     assert!(steps < (STOP / 1e-3) as usize / 4, "{steps} steps");
     let h: Vec<f64> = r.times.windows(2).map(|w| w[1] - w[0]).collect();

@@ -240,7 +240,7 @@ fn e5_muscles_case_exports_as_ssp_1_0() {
     // The numbers round-trip exactly.
     assert_eq!(
         got["ctrl.stim_gain"].parse::<f64>().unwrap(),
-        0.13628505253566428
+        0.2341552030270208
     );
 }
 

@@ -455,7 +455,7 @@ pub fn index(out: &Path) -> Result<String> {
         ),
         (
             "fig4_1hz_zoom",
-            "E5: the 1 Hz runs, a zoom and the envelope",
+            "E5: the 1 Hz runs over their first and last 5 s",
         ),
         (
             "e5_calibration_grid.csv",

@@ -92,7 +92,7 @@ CASES = [
     ("e5_torque", "PID | ramp", "pendulum.beta", {"ctrl.controller": 2, "ctrl.delay": 0.1, "pendulum.perturbation": 1,
                                  "pendulum.interpolate_inputs": True}),
     ("e5_muscles", "PID | ramp", "pendulum.beta", {"ctrl.controller": 2, "ctrl.Kp": 1.0, "flexor.interpolate_u": True,
-                                  "pendulum.r_moment": 0.08}),
+                                  "pendulum.r_moment": 0.05}),
     # The other two FMUs, so that every FMU of the project runs under ecos with asserted values.
     ("ce_isotonic_load_mass", None, "ce.l_CE", {"ce.m_load": 0.05, "ce.F_ext": 5.0, "ce.clamped": False}),
     ("rig_quick_release", None, "rig.y2", {"rig.t_QR": 0.5, "rig.F_ext": 5.0}),

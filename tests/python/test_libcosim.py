@@ -121,7 +121,7 @@ def ramp(t, t1):
     return min(1.0, t / t1)
 
 
-L0, A_L, W_L = 0.3465, 0.005, 4 * math.pi  # muscle path: E5's l_MTC0, a 2 Hz sine
+L0, A_L, W_L = 0.3465, 0.005, 4 * math.pi  # muscle path: the former E5 l_MTC0 (r 0.08 m), a 2 Hz sine
 
 SINGLE = {
     # model id: (start values, driven real inputs as a function of t, recorded outputs, steps)
