@@ -146,13 +146,14 @@ pub fn head(f: &Facts, admissible: &[&Member]) -> String {
         ),
         format!(
             "- Claim 5 (PID) {} / {}: of {} gain cells where both stand the muscles sway less in {} \
-             (torque better {}, mixed {}); at the paper's gains the strict verdict.",
+             (torque better {}, mixed {}); at the paper's gains alone, graded: {}.",
             word(v.c5.paper),
             word(v.c5.strict),
             f.search.both_stand,
             f.search.muscles_better,
             f.search.torque_better,
-            f.search.mixed
+            f.search.mixed,
+            word(super::claims::decide(f.study, Some(&f.delay), None).c5.paper)
         ),
         format!(
             "Over the {} admissible calibrations, equal static loop gains (paper / strict holds \
