@@ -44,7 +44,8 @@ pub mod e6agree;
 pub mod e6arm;
 pub mod e6maps;
 pub mod loops;
-pub mod muscle_lin;
+/// The muscle's partial derivatives, defined once in the physics ([`hill_physics::muscle::partials`]).
+pub use hill_physics::muscle::partials as muscle_lin;
 pub mod report;
 pub mod response;
 pub mod scan;

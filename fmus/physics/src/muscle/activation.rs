@@ -11,6 +11,12 @@ pub fn gamma_dot(p: &ValidParams, u: f64, gamma: f64) -> f64 {
     p.hatze_m * (u - gamma)
 }
 
+/// The partials of [`gamma_dot`]: (d/du, d/dgamma) = (m, -m).
+#[inline(always)]
+pub fn gamma_dot_partials(p: &ValidParams) -> (f64, f64) {
+    (p.hatze_m, -p.hatze_m)
+}
+
 /// Hatze: rho = c eta (k - 1)/(k - l_CE/l_opt) l_CE/l_opt. Defined for
 /// 0 <= l_CE < k l_CE,opt.
 #[inline(always)]

@@ -19,7 +19,9 @@
 //! - [`equilibrium`]: the static equilibrium that gives the initial l_CE;
 //! - [`statics`]: static force, joint stiffness and torque gain of the antagonistic pair;
 //! - [`stepper`]: the muscle with its state, the ODE step and the outputs;
-//! - [`trial`]: the trial-state neighbourhood of the state range (Model Exchange).
+//! - [`trial`]: the trial-state neighbourhood of the state range (Model Exchange);
+//! - [`partials`]: the analytic partial derivatives of v_CE and the outputs on a branch of the
+//!   force-velocity relation (the linearization, the FMUs' directional derivatives).
 //!
 //! Everything is `f64` on fixed-size arrays; a step does not allocate (only an error message of
 //! [`MuscleError::NoEquilibrium`] owns a `String`).
@@ -29,12 +31,13 @@ pub mod equilibrium;
 mod error;
 pub mod forces;
 pub mod params;
+pub mod partials;
 pub mod statics;
 pub mod stepper;
 pub mod trial;
 pub mod v_ce;
 
-pub use activation::{gamma_dot, q_hatze, rho};
+pub use activation::{gamma_dot, gamma_dot_partials, q_hatze, rho};
 pub use equilibrium::{equilibrium_l_ce, equilibrium_residual, EQUILIBRIUM_TOL, L_CE_MIN_REL};
 pub use error::MuscleError;
 pub use forces::{

@@ -1,4 +1,4 @@
-//! The linearization of one muscle-tendon unit ([`hill_physics::muscle`], docs/models/muscle.md)
+//! The linearization of one muscle-tendon unit ([`super`], docs/models/muscle.md)
 //! on a chosen branch of its force-velocity relation: the partial derivatives of the CE velocity
 //! v_CE (the right-hand side dl_CE/dt, (M10)) and of the MTC force F_MTC = F_SEE + F_SDE (M8)
 //! with respect to l_CE, the Hatze state gamma, l_MTC and v_MTC.
@@ -16,23 +16,30 @@
 //! same force, but the eccentric slope dF_CE/dv_CE is S_ecc times the concentric one. The
 //! Jacobian is therefore one-sided, one per branch; [`jacobian`] takes the branch.
 
-use hill_physics::muscle::{
+use super::{
     f_isom, f_pee, hill_concentric, hill_eccentric, l_see, pow_nu, q_hatze, quadratic,
     quadratic_root, rho, Branch, HillParams, LengthForces, RootSign, ValidParams,
 };
 
-/// Index of the inputs of a [`MuscleJacobian`] row: l_CE, gamma, l_MTC, v_MTC.
+/// Index of l_CE in a [`MuscleJacobian`] row (l_CE, gamma, l_MTC, v_MTC).
 pub const L_CE: usize = 0;
+/// Index of gamma in a [`MuscleJacobian`] row.
 pub const GAMMA: usize = 1;
+/// Index of l_MTC in a [`MuscleJacobian`] row.
 pub const L_MTC: usize = 2;
+/// Index of v_MTC in a [`MuscleJacobian`] row.
 pub const V_MTC: usize = 3;
 
 /// The point of linearization of one muscle.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MusclePoint {
+    /// CE length l_CE (m).
     pub l_ce: f64,
+    /// Hatze activation state gamma (1).
     pub gamma: f64,
+    /// MTC length l_MTC (m).
     pub l_mtc: f64,
+    /// MTC velocity v_MTC (m/s).
     pub v_mtc: f64,
 }
 
@@ -40,6 +47,7 @@ pub struct MusclePoint {
 /// constants [`L_CE`] ... [`V_MTC`]) on one branch, with the value v_CE of that branch.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MuscleJacobian {
+    /// The branch of the force-velocity relation the partials are taken on.
     pub branch: Branch,
     /// v_CE on the branch at the point (m/s).
     pub v_ce: f64,
@@ -49,6 +57,29 @@ pub struct MuscleJacobian {
     pub df: [f64; 4],
     /// The force-velocity slope dF_CE/dv_CE (N s/m) of the branch.
     pub fv_slope: f64,
+    /// The partials of the other outputs of [`super::evaluate`] by (l_CE, gamma, l_MTC, v_MTC),
+    /// v_CE's dependence included (total derivatives along the force balance).
+    pub outputs: OutputPartials,
+}
+
+/// d output / d(l_CE, gamma, l_MTC, v_MTC) of the outputs of [`super::evaluate`] besides v_CE and
+/// F_MTC ([`MuscleJacobian::dv`], [`MuscleJacobian::df`]), on the Jacobian's branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputPartials {
+    /// Hatze's activation q (M12).
+    pub q: [f64; 4],
+    /// F_isom (M1).
+    pub f_isom: [f64; 4],
+    /// F_PEE (M2).
+    pub f_pee: [f64; 4],
+    /// F_SEE (M3).
+    pub f_see: [f64; 4],
+    /// l_SEE = |l_MTC - l_CE|.
+    pub l_see: [f64; 4],
+    /// F_CE (M6) at v_CE.
+    pub f_ce: [f64; 4],
+    /// F_SDE (M7) at v_CE.
+    pub f_sde: [f64; 4],
 }
 
 /// d F_isom / d l_CE of (M1).
@@ -200,11 +231,15 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
     let r_v = fsde_v - fce_v; // dR/dv (F_SEE and F_PEE do not depend on v)
     let mut dv = [0.0; 4];
     let mut df = [0.0; 4];
+    let mut d_fce = [0.0; 4];
+    let mut d_fsde = [0.0; 4];
     for z in 0..4 {
         let fsde_z = sde(fce_z[z], fpee_z[z], w_z[z]);
         let r_z = fsee_z[z] + fsde_z - fce_z[z] - fpee_z[z];
         dv[z] = -r_z / r_v;
         df[z] = fsee_z[z] + fsde_z + fsde_v * dv[z];
+        d_fce[z] = fce_z[z] + fce_v * dv[z];
+        d_fsde[z] = fsde_z + fsde_v * dv[z];
     }
     MuscleJacobian {
         branch,
@@ -212,5 +247,14 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
         dv,
         df,
         fv_slope: fce_v,
+        outputs: OutputPartials {
+            q: [q_l, q_g, 0.0, 0.0],
+            f_isom: [fi_l, 0.0, 0.0, 0.0],
+            f_pee: fpee_z,
+            f_see: fsee_z,
+            l_see: [-s, 0.0, s, 0.0],
+            f_ce: d_fce,
+            f_sde: d_fsde,
+        },
     }
 }
