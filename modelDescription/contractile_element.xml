@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of contractile_element by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="contractile_element" guid="{6a1c3f0e-2b7d-4c55-9f0e-075dee7c1861}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
-  <ModelExchange modelIdentifier="contractile_element" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="contractile_element" guid="{6a1c3f0e-2b7d-4c55-9f0e-c7f612a32fe1}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="contractile_element" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -66,17 +66,17 @@
   <ModelStructure>
     <Outputs>
       <Unknown index="3" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
-      <Unknown index="4" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
-      <Unknown index="5" dependencies="5 6" dependenciesKind="dependent dependent"/>
-      <Unknown index="6" dependencies="5 6" dependenciesKind="dependent dependent"/>
-      <Unknown index="7" dependencies="1 5 6" dependenciesKind="fixed dependent dependent"/>
+      <Unknown index="4" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="5" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="6" dependencies="6" dependenciesKind="dependent"/>
+      <Unknown index="7" dependencies="1" dependenciesKind="fixed"/>
       <Unknown index="8" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
       <Unknown index="9" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
       <Unknown index="10" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
     </Outputs>
     <Derivatives>
       <Unknown index="9" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
-      <Unknown index="4" dependencies="1 2 5 6 20" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="4" dependencies="1 2 20" dependenciesKind="dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="3" dependencies="1 2 11 12 13 14 15 16 17 18 19 20" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="muscle" guid="{6a1c3f0e-2b7d-4c55-9f0e-bc656b74ee73}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
-  <ModelExchange modelIdentifier="muscle" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="muscle" guid="{6a1c3f0e-2b7d-4c55-9f0e-6400f186fdff}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="5">
+  <ModelExchange modelIdentifier="muscle" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
     <Unit name="1/s"><BaseUnit s="-1"/></Unit>
@@ -125,21 +125,21 @@
   <ModelStructure>
     <Outputs>
       <Unknown index="4" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="5" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="5" dependencies="5" dependenciesKind="dependent"/>
       <Unknown index="6" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="7" dependencies="5 8" dependenciesKind="dependent dependent"/>
-      <Unknown index="8" dependencies="5 8" dependenciesKind="dependent dependent"/>
-      <Unknown index="9" dependencies="2 5 8" dependenciesKind="dependent dependent dependent"/>
-      <Unknown index="10" dependencies="5 8" dependenciesKind="dependent dependent"/>
+      <Unknown index="8" dependencies="8" dependenciesKind="dependent"/>
+      <Unknown index="9" dependencies="2 5" dependenciesKind="dependent dependent"/>
+      <Unknown index="10" dependencies="5" dependenciesKind="dependent"/>
       <Unknown index="11" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
       <Unknown index="12" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
-      <Unknown index="13" dependencies="5 8" dependenciesKind="dependent dependent"/>
-      <Unknown index="14" dependencies="2 5 8" dependenciesKind="dependent dependent dependent"/>
+      <Unknown index="13" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="14" dependencies="2 5" dependenciesKind="dependent dependent"/>
       <Unknown index="45" dependencies="5 8" dependenciesKind="dependent dependent"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="6" dependencies="1 2 3 5 8" dependenciesKind="dependent dependent dependent dependent dependent"/>
-      <Unknown index="49" dependencies="1 2 3 5 8" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="6" dependencies="2 3 5 8" dependenciesKind="dependent dependent dependent dependent"/>
+      <Unknown index="49" dependencies="1 8" dependenciesKind="dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="4" dependencies="1 2 3 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 42 44 46 47 48" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

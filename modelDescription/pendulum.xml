@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="2.0" modelName="pendulum" guid="{6a1c3f0e-2b7d-4c55-9f0e-056b54e034ea}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
-  <ModelExchange modelIdentifier="pendulum" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="pendulum" guid="{6a1c3f0e-2b7d-4c55-9f0e-5028d67fbf8f}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="1">
+  <ModelExchange modelIdentifier="pendulum" needsExecutionTool="false" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
@@ -82,22 +82,22 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="4" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="5" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="6" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="7" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="8" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="9" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="10" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="11" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="12" dependencies="4 5" dependenciesKind="dependent dependent"/>
-      <Unknown index="22" dependencies="1 2 3 4 5" dependenciesKind="fixed fixed fixed dependent dependent"/>
-      <Unknown index="23" dependencies="1 2 3 4 5" dependenciesKind="fixed fixed fixed dependent dependent"/>
+      <Unknown index="4" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="5" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="6" dependencies="" dependenciesKind=""/>
+      <Unknown index="7" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="8" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="9" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="10" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="11" dependencies="4" dependenciesKind="dependent"/>
+      <Unknown index="12" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="22" dependencies="1 2 3 4" dependenciesKind="fixed fixed fixed dependent"/>
+      <Unknown index="23" dependencies="1 2 3 4" dependenciesKind="fixed fixed fixed dependent"/>
       <Unknown index="25" dependencies="4 5" dependenciesKind="dependent dependent"/>
     </Outputs>
     <Derivatives>
-      <Unknown index="5" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
-      <Unknown index="27" dependencies="1 2 3 4 5" dependenciesKind="dependent dependent dependent dependent dependent"/>
+      <Unknown index="5" dependencies="5" dependenciesKind="dependent"/>
+      <Unknown index="27" dependencies="1 2 3 4" dependenciesKind="dependent dependent dependent dependent"/>
     </Derivatives>
     <InitialUnknowns>
       <Unknown index="4" dependencies="13 14 15 16 17 18 19 20 21 24 26" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of contractile_element by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="contractile_element" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-b3906018a84f}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="contractile_element" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
-  <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="contractile_element" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-e5e2d3077a7f}" description="Contractile element of Schmitt et al. 2013 (appendix A): active element, force-dependent parallel damper, serial element" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="contractile_element" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
+  <CoSimulation modelIdentifier="contractile_element" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="1"><BaseUnit /></Unit>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
@@ -57,15 +57,15 @@
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="2" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
-    <Output valueReference="3" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
-    <Output valueReference="4" dependencies="4 5" dependenciesKind="dependent dependent"/>
-    <Output valueReference="5" dependencies="4 5" dependenciesKind="dependent dependent"/>
-    <Output valueReference="6" dependencies="0 4 5" dependenciesKind="fixed dependent dependent"/>
+    <Output valueReference="3" dependencies="0 1 19" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="4" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="5" dependencies="5" dependenciesKind="dependent"/>
+    <Output valueReference="6" dependencies="0" dependenciesKind="fixed"/>
     <Output valueReference="7" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <Output valueReference="8" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <Output valueReference="9" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
     <ContinuousStateDerivative valueReference="8" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="3" dependencies="0 1 4 5 19" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="3" dependencies="0 1 19" dependenciesKind="dependent dependent dependent"/>
     <InitialUnknown valueReference="2" dependencies="0 1 10 11 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="3" dependencies="0 1 10 11 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="4" dependencies="0 1 10 11 12 13 14 15 16 17 18 19" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

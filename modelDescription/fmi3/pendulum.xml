@@ -1,8 +1,8 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of pendulum by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-a2653922e9b3}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
-  <ModelExchange modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
-  <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
+<fmiModelDescription fmiVersion="3.0" modelName="pendulum" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-1bc11530b251}" description="Inverted pendulum S1 on a perturbed foot S2 of Schmitt et al. 2013 (section 2.5, Fig. 2), with a torque port and two muscle ports" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
+  <CoSimulation modelIdentifier="pendulum" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit>
     <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
@@ -69,20 +69,20 @@
     <Float64 name="z_topple" valueReference="28" description="Event indicator topple_angle - |theta|: negative once S1 has toppled" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="4" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="5" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="6" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="7" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="8" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="9" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="10" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="11" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="21" dependencies="0 1 2 3 4" dependenciesKind="fixed fixed fixed dependent dependent"/>
-    <Output valueReference="22" dependencies="0 1 2 3 4" dependenciesKind="fixed fixed fixed dependent dependent"/>
+    <Output valueReference="3" dependencies="3" dependenciesKind="dependent"/>
+    <Output valueReference="4" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="5" dependencies="" dependenciesKind=""/>
+    <Output valueReference="6" dependencies="3" dependenciesKind="dependent"/>
+    <Output valueReference="7" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="8" dependencies="3" dependenciesKind="dependent"/>
+    <Output valueReference="9" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="10" dependencies="3" dependenciesKind="dependent"/>
+    <Output valueReference="11" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="21" dependencies="0 1 2 3" dependenciesKind="fixed fixed fixed dependent"/>
+    <Output valueReference="22" dependencies="0 1 2 3" dependenciesKind="fixed fixed fixed dependent"/>
     <Output valueReference="24" dependencies="3 4" dependenciesKind="dependent dependent"/>
-    <ContinuousStateDerivative valueReference="4" dependencies="0 1 2 3 4" dependenciesKind="dependent dependent dependent dependent dependent"/>
-    <ContinuousStateDerivative valueReference="26" dependencies="0 1 2 3 4" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="4" dependencies="4" dependenciesKind="dependent"/>
+    <ContinuousStateDerivative valueReference="26" dependencies="0 1 2 3" dependenciesKind="dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="3" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="4" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="5" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
@@ -96,6 +96,6 @@
     <InitialUnknown valueReference="22" dependencies="0 1 2 12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="24" dependencies="12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="26" dependencies="0 1 2 12 13 14 15 16 17 18 19 20 23 25" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
-    <EventIndicator valueReference="28" dependencies="0 1 2 3 4" dependenciesKind="dependent dependent dependent dependent dependent"/>
+    <EventIndicator valueReference="28" dependencies="4" dependenciesKind="dependent"/>
   </ModelStructure>
 </fmiModelDescription>

@@ -50,6 +50,7 @@ pub mod fmi2;
 pub mod fmi3;
 mod info;
 
+pub use crate::core::derivatives::Partials;
 pub use crate::core::log::{Category, Log, NullLog};
 pub use crate::core::model::{FmuModel, ModelError, StepOutcome};
 pub use crate::core::state::RunState;

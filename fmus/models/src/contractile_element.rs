@@ -232,6 +232,40 @@ impl FmuModel for ContractileElement {
         derivative_inputs: &["activation", "F_ext", "clamped"],
     });
 
+    /// The analytic partials of [`ContractileElement::jacobian`]; the pattern is the union over
+    /// the SE modes and the clamp (clamped on the spring, F_CE follows the states; released,
+    /// F_ext; clamped with the gearing, the activation).
+    const PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
+        unknowns: &[
+            ("v_AE", &JACOBIAN_KNOWNS),
+            ("v_CE", &["activation", "F_ext"]),
+            ("F_CE", &JACOBIAN_KNOWNS),
+            ("l_CE", &["l_CE"]),
+            ("l_AE", &["l_AE"]),
+            ("F_AE", &["activation"]),
+            ("F_PDE", &JACOBIAN_KNOWNS),
+            ("d_PDE", &JACOBIAN_KNOWNS),
+        ],
+        knowns: &JACOBIAN_KNOWNS,
+    });
+
+    /// Both interfaces: the inputs as set (the outputs follow them at once).
+    fn partials(
+        &self,
+        v: &Values,
+        _t: f64,
+        _model_exchange: bool,
+        d: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let j = self.jacobian(v).ok_or_else(|| {
+            ModelError::Error("no partial derivatives with a load mass (m_load > 0)".into())
+        })?;
+        if let Some(spec) = Self::PARTIALS {
+            crate::fill_partials(&j, &spec, d);
+        }
+        Ok(())
+    }
+
     fn me_get_states(&self, x: &mut [f64]) {
         if let [l_ae, l_ce] = x {
             *l_ae = self.ce.s.l_ae;
@@ -377,6 +411,31 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// The declared pattern of the partials is the union of the measured non-zero entries over
+    /// the SE modes and the clamp (the values against central differences to 1e-6 relative).
+    #[test]
+    fn partials_pattern_is_the_declared_one() {
+        let mut log = fmi_export::NullLog;
+        let mut measured = Vec::new();
+        let mut worst = 0.0_f64;
+        for (mode, clamped) in [(1, true), (1, false), (0, true), (0, false)] {
+            let mut v = Values::start(VARIABLES);
+            v.integer[SE_MODE] = mode;
+            v.real[KAPPA_V] = 0.2;
+            v.boolean[CLAMPED] = clamped;
+            v.real[ACTIVATION] = 0.7;
+            v.real[F_EXT] = 6.0;
+            let mut m = ContractileElement::new();
+            m.initialize(&mut v, 0.0, &mut log).unwrap();
+            let r = crate::partials_check::check_me(&m, &v, &[0.1, 0.203], 1e-6, 1e-6, "CE")
+                .unwrap();
+            worst = worst.max(r.max_rel);
+            measured.push(r);
+        }
+        eprintln!("contractile_element: max relative deviation from central differences {worst:e}");
+        crate::partials_check::assert_pattern::<ContractileElement>(&measured);
     }
 
     #[test]

@@ -39,6 +39,26 @@ pub(crate) fn finite(name: &str, x: f64) -> Result<f64, fmi_export::ModelError> 
     }
 }
 
+/// Copy the Jacobian `j` into the row-major `d` of [`fmi_export::FmuModel::partials`], rows
+/// and columns in the order of `spec` (matched by name; a name `j` does not have stays 0).
+pub(crate) fn fill_partials<const R: usize, const C: usize>(
+    j: &hill_physics::jacobian::Jacobian<R, C>,
+    spec: &fmi_export::Partials,
+    d: &mut [f64],
+) {
+    let nk = spec.knowns.len();
+    for (i, (row, _)) in spec.unknowns.iter().enumerate() {
+        for (k, col) in spec.knowns.iter().enumerate() {
+            if let Some(x) = d.get_mut(i * nk + k) {
+                *x = j.get(row, col).unwrap_or(0.0);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod partials_check;
+
 #[cfg(test)]
 mod tests {
     /// The GUIDs are fingerprints of the modelDescriptions (`fmi_export::xml::guid`), so no two FMUs

@@ -30,6 +30,7 @@ use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, V
 use hill_physics::muscle::{
     self as phys, MuscleError, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleParams,
 };
+use hill_physics::jacobian::Jacobian;
 use hill_physics::ode::Tolerance;
 use hold::Hold;
 use serde::{Deserialize, Serialize};
@@ -373,6 +374,72 @@ impl Muscle {
     }
 }
 
+/// The knowns of [`Muscle::jacobian`]: the continuous states and the Real inputs.
+pub const JACOBIAN_KNOWNS: [&str; 5] = ["l_CE", "gamma", "u", "l_MTC", "v_MTC"];
+/// The unknowns of [`Muscle::jacobian`]: the state derivatives (v_CE, an output too, and
+/// der(gamma)) and the other Real outputs.
+pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
+    "v_CE",
+    "der(gamma)",
+    "F_MTC",
+    "l_CE",
+    "q",
+    "gamma",
+    "F_SEE",
+    "F_PEE",
+    "F_CE",
+    "F_SDE",
+    "F_isom",
+    "l_SEE",
+];
+
+/// The four kinematic knowns of [`phys::partials`] (l_CE, gamma, l_MTC, v_MTC).
+const LGLV: &[&str] = &["l_CE", "gamma", "l_MTC", "v_MTC"];
+
+impl Muscle {
+    /// The Jacobian of the state derivatives and the Real outputs by the states and the Real
+    /// inputs at the current state for `inputs`, from the analytic partials of the laws
+    /// ([`phys::partials::jacobian`]: the force balance (M8)-(M10) by the implicit function
+    /// theorem, Hatze's (M11), (M12), the element forces (M1)-(M7)) on the branch of the
+    /// force-velocity relation that the evaluation takes there ([`phys::solve_v_ce`]: at the
+    /// kink v_CE = 0, the concentric one). `None` before initialization.
+    pub fn jacobian(&self, inputs: &MuscleInputs) -> Option<Jacobian<12, 5>> {
+        let m = self.m.as_ref()?;
+        let p = &m.p;
+        let (l_ce, gamma) = (m.s.l_ce, m.s.gamma);
+        let q = phys::q_hatze(p, gamma, l_ce);
+        let lf = phys::LengthForces::new(p, l_ce, inputs.l_mtc);
+        let branch = phys::solve_v_ce(p, l_ce, q, &lf, inputs.v_mtc).branch;
+        let pt = phys::partials::MusclePoint {
+            l_ce,
+            gamma,
+            l_mtc: inputs.l_mtc,
+            v_mtc: inputs.v_mtc,
+        };
+        let jm = phys::partials::jacobian(p, &pt, branch);
+        // (l_CE, gamma, l_MTC, v_MTC) -> (l_CE, gamma, u, l_MTC, v_MTC).
+        let cols = |z: [f64; 4]| [z[0], z[1], 0.0, z[2], z[3]];
+        let (dg_du, dg_dgamma) = phys::gamma_dot_partials(p);
+        let o = &jm.outputs;
+        let mut j = Jacobian::zeros(JACOBIAN_UNKNOWNS, JACOBIAN_KNOWNS);
+        j.d = [
+            cols(jm.dv),
+            [0.0, dg_dgamma, dg_du, 0.0, 0.0],
+            cols(jm.df),
+            [1.0, 0.0, 0.0, 0.0, 0.0],
+            cols(o.q),
+            [0.0, 1.0, 0.0, 0.0, 0.0],
+            cols(o.f_see),
+            cols(o.f_pee),
+            cols(o.f_ce),
+            cols(o.f_sde),
+            cols(o.f_isom),
+            cols(o.l_see),
+        ];
+        Some(j)
+    }
+}
+
 impl FmuModel for Muscle {
     const MODEL_IDENTIFIER: &'static str = "muscle";
     const DESCRIPTION: &'static str =
@@ -513,6 +580,53 @@ impl FmuModel for Muscle {
         ],
         derivative_inputs: &["u", "l_MTC", "v_MTC"],
     });
+
+    /// The analytic partials of [`Muscle::jacobian`]; the pattern is that of the laws (F_PEE's
+    /// slope is 0 below its slack length, q's by gamma and l_CE where rho gamma <= 0).
+    const PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
+        unknowns: &[
+            ("v_CE", LGLV),
+            ("der(gamma)", &["gamma", "u"]),
+            ("F_MTC", LGLV),
+            ("l_CE", &["l_CE"]),
+            ("q", &["l_CE", "gamma"]),
+            ("gamma", &["gamma"]),
+            ("F_SEE", &["l_CE", "l_MTC"]),
+            ("F_PEE", &["l_CE"]),
+            ("F_CE", LGLV),
+            ("F_SDE", LGLV),
+            ("F_isom", &["l_CE"]),
+            ("l_SEE", &["l_CE", "l_MTC"]),
+        ],
+        knowns: &JACOBIAN_KNOWNS,
+    });
+
+    /// Model Exchange: the inputs as set; co-simulation: those of the input hold at `t` (as the
+    /// outputs were computed).
+    fn partials(
+        &self,
+        v: &Values,
+        t: f64,
+        model_exchange: bool,
+        d: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let inputs = if model_exchange {
+            MuscleInputs {
+                u: v.real[U],
+                l_mtc: v.real[L_MTC],
+                v_mtc: v.real[V_MTC],
+            }
+        } else {
+            self.inputs_at(v, t)
+        };
+        let j = self
+            .jacobian(&inputs)
+            .ok_or_else(|| ModelError::Error("the muscle is not initialized".into()))?;
+        if let Some(spec) = Self::PARTIALS {
+            crate::fill_partials(&j, &spec, d);
+        }
+        Ok(())
+    }
 
     fn me_get_states(&self, x: &mut [f64]) {
         if let (Some(m), [l_ce, gamma]) = (&self.m, x) {

@@ -165,6 +165,9 @@ pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
     "a_MTC_extensor",
 ];
 
+/// The knowns of the accelerations (der(omega), a_MTC_*): theta and the three inputs.
+const ACC: &[&str] = &["theta", "tau", "F_flexor", "F_extensor"];
+
 impl Pendulum {
     /// The Jacobian of the state derivatives and the Real outputs by the states and the inputs
     /// at the current state, from the analytic partials of the equation of
@@ -294,6 +297,41 @@ impl FmuModel for Pendulum {
         derivative_inputs: &["tau", "F_flexor", "F_extensor"],
     });
 
+    /// The analytic partials of [`Pendulum::jacobian`].
+    const PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
+        unknowns: &[
+            ("omega", &["omega"]),
+            ("der(omega)", ACC),
+            ("theta", &["theta"]),
+            ("alpha", &[]),
+            ("beta", &["theta"]),
+            ("beta_dot", &["omega"]),
+            ("l_MTC_flexor", &["theta"]),
+            ("v_MTC_flexor", &["omega"]),
+            ("l_MTC_extensor", &["theta"]),
+            ("v_MTC_extensor", &["omega"]),
+            ("a_MTC_flexor", ACC),
+            ("a_MTC_extensor", ACC),
+        ],
+        knowns: &JACOBIAN_KNOWNS,
+    });
+
+    /// Co-simulation with `interpolate_inputs`: the accelerations follow the inputs of the last
+    /// step, so their partials by the inputs are 0 ([`Pendulum::jacobian`]).
+    fn partials(
+        &self,
+        v: &Values,
+        _t: f64,
+        model_exchange: bool,
+        d: &mut [f64],
+    ) -> Result<(), ModelError> {
+        let j = self.jacobian(v, model_exchange);
+        if let Some(spec) = Self::PARTIALS {
+            crate::fill_partials(&j, &spec, d);
+        }
+        Ok(())
+    }
+
     fn me_get_states(&self, x: &mut [f64]) {
         if let [theta, omega] = x {
             *theta = self.plant.s.theta;
@@ -420,6 +458,27 @@ mod tests {
 
     /// The Jacobian against central finite differences of the Model Exchange evaluation (states
     /// set, inputs set, outputs read), step 1e-6 of each known, to 1e-6 relative.
+    #[test]
+    fn partials_pattern_is_the_declared_one() -> Result<(), ModelError> {
+        let mut v = start();
+        v.real[R_MOMENT] = 0.08;
+        let mut m = Pendulum::new();
+        m.initialize(&mut v, 0.0, &mut NoLog)?;
+        v.real[TAU] = 3.0;
+        v.real[F_FLEXOR] = 120.0;
+        v.real[F_EXTENSOR] = 80.0;
+        let mut measured = Vec::new();
+        let mut worst = 0.0_f64;
+        for x in [[0.1, -0.4], [-0.3, 1.2]] {
+            let r = crate::partials_check::check_me(&m, &v, &x, 1e-6, 1e-6, "pendulum")?;
+            worst = worst.max(r.max_rel);
+            measured.push(r);
+        }
+        eprintln!("pendulum: max relative deviation from central differences {worst:e}");
+        crate::partials_check::assert_pattern::<Pendulum>(&measured);
+        Ok(())
+    }
+
     #[test]
     fn jacobian_matches_central_differences() -> Result<(), ModelError> {
         let mut v = start();

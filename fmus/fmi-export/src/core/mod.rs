@@ -12,7 +12,8 @@
 //!   panics caught, status escalation), with the state bits of [`machine`] and the C pointers
 //!   of [`ptr`];
 //! - the bodies of the functions both versions have: [`lifecycle`], [`values`], [`step`],
-//!   [`fmu_state`], and the one Model Exchange core [`model_exchange`];
+//!   [`fmu_state`], [`derivatives`] (directional and adjoint), and the one Model Exchange core
+//!   [`model_exchange`];
 //! - what both modelDescription writers share: [`xml`];
 //! - the row macros: [`wrap::thin`] (a version's thin wrapper of a body) and the export tables
 //!   of [`export`] (a version's exported C function).
@@ -20,6 +21,7 @@
 //! A new FMI function both versions have is one body here (in the file of its kind), one
 //! `thin!` row per version, its mask rows and its export rows (docs/fmi-layer.md).
 
+pub mod derivatives;
 pub mod export;
 pub mod fmu_state;
 pub mod guard;

@@ -2,6 +2,7 @@
 //! optionally Model Exchange), the errors its functions return ([`ModelError`]) and what a step
 //! means ([`StepOutcome`]). Implementations contain no FFI.
 
+use crate::core::derivatives::Partials;
 use crate::core::log::Log;
 use crate::core::me_spec;
 use crate::core::vars::{Values, VarDef};
@@ -134,5 +135,28 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + 'static {
         _log: &mut dyn Log,
     ) -> Result<me_spec::MeEvent, ModelError> {
         Ok(me_spec::MeEvent::default())
+    }
+
+    /// The analytic partial derivatives ([`crate::core::derivatives`]): the unknowns (state
+    /// derivatives and Real outputs) with their non-zero pattern, and the knowns (continuous
+    /// states and Real inputs). `Some`: fmi2GetDirectionalDerivative,
+    /// fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative answer from [`FmuModel::partials`]
+    /// (providesDirectionalDerivative, providesAdjointDerivatives true), and the
+    /// ModelStructure's dependencies of the outputs and derivatives are the pattern. `None` (the
+    /// default): those functions return an error.
+    const PARTIALS: Option<Partials> = None;
+
+    /// The Jacobian d unknowns / d knowns of [`FmuModel::PARTIALS`] at the current state and the
+    /// values `v` at time `t`, after the evaluation that computed the outputs (co-simulation: the
+    /// last step or `calculate`; Model Exchange, `model_exchange`: `me_evaluate`), row-major into
+    /// `d` (rows the unknowns, columns the knowns). Entries outside the declared pattern must be 0.
+    fn partials(
+        &self,
+        _v: &Values,
+        _t: f64,
+        _model_exchange: bool,
+        _d: &mut [f64],
+    ) -> Result<(), ModelError> {
+        Err(ModelError::Error("no partial derivatives".into()))
     }
 }

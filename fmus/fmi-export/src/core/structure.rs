@@ -26,7 +26,11 @@
 //! `dependent`: a superset is safe), beside the inputs of its direct feedthrough
 //! ([`outputs`]); a co-simulation importer looks only at the inputs among them. The
 //! derivative variables that are no outputs (`der(...)`, causality local) are `<InitialUnknowns>`
-//! too, depending on every input and parameter.
+//! too, depending on every input and parameter. A model with analytic partial derivatives
+//! ([`FmuModel::PARTIALS`], [`crate::core::derivatives`]) declares their non-zero pattern, and
+//! the states among an output's or a derivative's dependencies (and a derivative's Real inputs)
+//! are then exactly those of its row: the ModelStructure is the sparsity of the Jacobian that
+//! fmi2GetDirectionalDerivative returns.
 
 use crate::core::model::FmuModel;
 use crate::core::vars::{Causality, Kind, VarDef};
@@ -212,14 +216,38 @@ fn merged(
     Some(d)
 }
 
-/// The `<Outputs>`: [`outputs`] with the states added for Model Exchange.
+/// The row of the unknown `name` in the model's partial derivatives
+/// ([`FmuModel::PARTIALS`]): the knowns its partials may be non-zero by.
+fn pattern<M: FmuModel>(name: &str) -> Option<&'static [&'static str]> {
+    let p = M::PARTIALS?;
+    p.unknowns.iter().find(|u| u.0 == name).map(|u| u.1)
+}
+
+/// The states the unknown `name` depends on: those of its row of the partial derivatives
+/// ([`pattern`]), or, for a model without them, every state.
+fn states_of<M: FmuModel>(name: &str) -> Vec<usize> {
+    let all = state_indices::<M>();
+    let Some(row) = pattern::<M>(name) else {
+        return all;
+    };
+    let spec = M::MODEL_EXCHANGE.map_or(&[][..], |s| s.states);
+    spec.iter()
+        .filter(|s| row.contains(&s.state))
+        .filter_map(|s| index_of::<M>(s.state))
+        .collect()
+}
+
+/// The `<Outputs>`: [`outputs`] with the states added for Model Exchange (those of the output's
+/// non-zero partials for a model with [`FmuModel::PARTIALS`], every state otherwise).
 pub fn me_outputs<M: FmuModel>() -> Vec<Unknown> {
-    let states = state_indices::<M>();
     outputs::<M>()
         .into_iter()
         .map(|u| Unknown {
             index: u.index,
-            dependencies: merged(u.dependencies, &states),
+            dependencies: merged(
+                u.dependencies,
+                &states_of::<M>(M::VARIABLES[u.index - 1].name),
+            ),
         })
         .collect()
 }
@@ -240,10 +268,24 @@ pub fn me_derivatives<M: FmuModel>() -> Vec<Unknown> {
     knowns.dedup();
     spec.states
         .iter()
-        .filter_map(|s| index_of::<M>(s.derivative))
-        .map(|index| Unknown {
-            index,
-            dependencies: Some(knowns.iter().map(|&k| (k, "dependent")).collect()),
+        .filter_map(|s| index_of::<M>(s.derivative).map(|i| (i, s.derivative)))
+        .map(|(index, name)| {
+            // With partial derivatives: the Real knowns of its row, and its non-Real inputs.
+            let mine: Vec<usize> = match pattern::<M>(name) {
+                Some(row) => knowns
+                    .iter()
+                    .copied()
+                    .filter(|&k| {
+                        let d = &M::VARIABLES[k - 1];
+                        row.contains(&d.name) || !matches!(d.kind, Kind::Real { .. })
+                    })
+                    .collect(),
+                None => knowns.clone(),
+            };
+            Unknown {
+                index,
+                dependencies: Some(mine.iter().map(|&k| (k, "dependent")).collect()),
+            }
         })
         .collect()
 }
@@ -319,6 +361,73 @@ pub fn me_problems<M: FmuModel>() -> Vec<String> {
             .any(|d| d.name == *n && d.causality == Causality::Input)
         {
             p.push(format!("Model Exchange: derivative input {n} is no input"));
+        }
+    }
+    p.extend(partials_problems::<M>());
+    p
+}
+
+/// The problems of the partial derivatives ([`FmuModel::PARTIALS`]) against the table: a known
+/// that is no state or Real input, a derivative or Real output without a row, an unknown that is
+/// neither, an output whose row's inputs differ from its declared direct feedthrough (the Real
+/// inputs of [`VarDef::depends`] and [`VarDef::depends_linearly`]), a derivative whose row has an
+/// input that is no derivative input.
+pub fn partials_problems<M: FmuModel>() -> Vec<String> {
+    let Some(parts) = M::PARTIALS else {
+        return Vec::new();
+    };
+    let mut p = parts.problems();
+    let spec = M::MODEL_EXCHANGE.map_or(&[][..], |s| s.states);
+    let real_input = |n: &str| {
+        M::VARIABLES.iter().any(|d| {
+            d.name == n && d.causality == Causality::Input && matches!(d.kind, Kind::Real { .. })
+        })
+    };
+    for k in parts.knowns {
+        if !spec.iter().any(|s| s.state == *k) && !real_input(k) {
+            p.push(format!("partials: known {k} is no state or Real input"));
+        }
+    }
+    let is_derivative = |n: &str| spec.iter().any(|s| s.derivative == n);
+    for d in M::VARIABLES {
+        let real_output = d.causality == Causality::Output && matches!(d.kind, Kind::Real { .. });
+        if (real_output || is_derivative(d.name)) && parts.row(d.name).is_none() {
+            p.push(format!("partials: {} has no row", d.name));
+        }
+        let Some(row) = pattern::<M>(d.name) else {
+            continue;
+        };
+        let inputs = |l: &mut dyn Iterator<Item = &&'static str>| {
+            let mut v: Vec<&'static str> = l.copied().filter(|n| real_input(n)).collect();
+            v.sort_unstable();
+            v
+        };
+        if d.causality == Causality::Output {
+            let declared = inputs(&mut d.depends.unwrap_or(&[]).iter().chain(d.depends_linearly));
+            if inputs(&mut row.iter()) != declared {
+                p.push(format!(
+                    "partials: the inputs of {}'s row differ from its direct feedthrough {declared:?}",
+                    d.name
+                ));
+            }
+        } else if is_derivative(d.name) {
+            let allowed = M::MODEL_EXCHANGE.map_or(&[][..], |s| s.derivative_inputs);
+            if inputs(&mut row.iter()).iter().any(|n| !allowed.contains(n)) {
+                p.push(format!(
+                    "partials: {}'s row has an input that is no derivative input",
+                    d.name
+                ));
+            }
+        } else {
+            p.push(format!(
+                "partials: {} is neither a derivative nor an output",
+                d.name
+            ));
+        }
+    }
+    for (n, _) in parts.unknowns {
+        if !M::VARIABLES.iter().any(|d| d.name == *n) {
+            p.push(format!("partials: unknown {n} is no variable"));
         }
     }
     p

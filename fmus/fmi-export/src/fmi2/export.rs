@@ -93,11 +93,12 @@ macro_rules! export_fmu {
                 fmi2GetEventIndicators => get_event_indicators(z: *mut fmi2Real, ni: usize);
                 fmi2GetContinuousStates => get_continuous_states(x: *mut fmi2Real, nx: usize);
                 fmi2GetNominalsOfContinuousStates => get_nominals_of_continuous_states(x: *mut fmi2Real, nx: usize);
+                // Directional derivatives (fmi2Error for a model without partials).
+                fmi2GetDirectionalDerivative => get_directional_derivative(z: VR, nz: usize, u: VR, nu: usize, dv: *const fmi2Real, dz: *mut fmi2Real);
             }
 
             // Functions this FMU does not provide, in the states the standard allows them.
             $crate::__fmi_unsupported! {
-                fmi2GetDirectionalDerivative(u: VR, nu: usize, z: VR, nz: usize, dv: *const fmi2Real, dz: *mut fmi2Real) MASK_GET_DIRECTIONAL_DERIVATIVE "providesDirectionalDerivative is false";
                 fmi2SetRealInputDerivatives(vr: VR, n: usize, order: *const fmi2Integer, v: *const fmi2Real) MASK_SET_REAL_INPUT_DERIVATIVES "canInterpolateInputs is false";
                 fmi2GetRealOutputDerivatives(vr: VR, n: usize, order: *const fmi2Integer, v: *mut fmi2Real) MASK_GET_REAL_OUTPUT_DERIVATIVES "maxOutputDerivativeOrder is 0";
             }

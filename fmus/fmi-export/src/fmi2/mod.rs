@@ -13,7 +13,8 @@
 //!
 //! - [`ffi`]: the C types; [`machine`]: the states' names, the masks, [`machine::V2`];
 //! - [`lifecycle`], [`values`], [`step`], [`fmu_state`]: co-simulation (and what Model Exchange
-//!   shares with it); [`me`]: Model Exchange;
+//!   shares with it); [`me`]: Model Exchange; [`derivatives`]: the directional (and adjoint)
+//!   derivatives;
 //! - [`xml`]: the modelDescription.xml and the GUID; [`export`]: [`crate::export_fmu!`].
 #![allow(
     clippy::missing_safety_doc,
@@ -21,6 +22,7 @@
     non_upper_case_globals
 )]
 
+pub mod derivatives;
 pub mod export;
 pub mod ffi;
 pub mod fmu_state;
@@ -31,6 +33,7 @@ pub mod step;
 pub mod values;
 pub mod xml;
 
+pub use derivatives::*;
 pub use fmu_state::*;
 pub use lifecycle::*;
 pub use me::*;

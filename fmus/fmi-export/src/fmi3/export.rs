@@ -47,6 +47,9 @@ macro_rules! export_fmu3 {
                 fmi3EnterContinuousTimeMode => enter_continuous_time_mode();
                 fmi3UpdateDiscreteStates => update_discrete_states(a1: *mut bool, a2: *mut bool, a3: *mut bool, a4: *mut bool, a5: *mut bool, a6: *mut f64);
                 fmi3CompletedIntegratorStep => completed_integrator_step(a1: fmi3Boolean, a2: *mut bool, a3: *mut bool);
+                // Directional and adjoint derivatives (fmi3Error for a model without partials).
+                fmi3GetDirectionalDerivative => get_directional_derivative(a1: VR, a2: usize, a3: VR, a4: usize, a5: *const f64, a6: usize, a7: *mut f64, a8: usize);
+                fmi3GetAdjointDerivative => get_adjoint_derivative(a1: VR, a2: usize, a3: VR, a4: usize, a5: *const f64, a6: usize, a7: *mut f64, a8: usize);
                 fmi3SetTime => set_time(a1: f64);
                 fmi3SetContinuousStates => set_continuous_states(a1: *const f64, a2: usize);
                 fmi3GetContinuousStateDerivatives => get_continuous_state_derivatives(a1: *mut f64, a2: usize);
@@ -71,8 +74,6 @@ macro_rules! export_fmu3 {
                 fmi3SetIntervalFraction(a1: VR, a2: usize, a3: *const u64, a4: *const u64) MASK_CLOCKS "the FMU has no clocks";
                 fmi3SetShiftDecimal(a1: VR, a2: usize, a3: *const f64) MASK_CLOCKS "the FMU has no clocks";
                 fmi3SetShiftFraction(a1: VR, a2: usize, a3: *const u64, a4: *const u64) MASK_CLOCKS "the FMU has no clocks";
-                fmi3GetDirectionalDerivative(a1: VR, a2: usize, a3: VR, a4: usize, a5: *const f64, a6: usize, a7: *mut f64, a8: usize) MASK_DERIVATIVES "providesDirectionalDerivatives is false";
-                fmi3GetAdjointDerivative(a1: VR, a2: usize, a3: VR, a4: usize, a5: *const f64, a6: usize, a7: *mut f64, a8: usize) MASK_DERIVATIVES "providesAdjointDerivatives is false";
                 fmi3GetOutputDerivatives(a1: VR, a2: usize, a3: *const i32, a4: *mut f64, a5: usize) MASK_GET_OUTPUT_DERIVATIVES "maxOutputDerivativeOrder is 0";
             }
 

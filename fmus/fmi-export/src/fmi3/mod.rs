@@ -14,7 +14,8 @@
 //!
 //! - [`ffi`]: the C types; [`machine`]: the states' names, the masks, [`machine::V3`];
 //! - [`lifecycle`], [`values`], [`step`], [`fmu_state`]: co-simulation (and what Model Exchange
-//!   shares with it); [`me`]: Model Exchange;
+//!   shares with it); [`me`]: Model Exchange; [`derivatives`]: the directional (and adjoint)
+//!   derivatives;
 //! - [`xml`]: the modelDescription.xml and the instantiationToken; [`export`]:
 //!   [`crate::export_fmu3!`].
 #![allow(
@@ -23,6 +24,7 @@
     non_upper_case_globals
 )]
 
+pub mod derivatives;
 pub mod export;
 pub mod ffi;
 pub mod fmu_state;
@@ -33,6 +35,7 @@ pub mod step;
 pub mod values;
 pub mod xml;
 
+pub use derivatives::*;
 pub use fmu_state::*;
 pub use lifecycle::*;
 pub use me::*;

@@ -137,3 +137,86 @@ fn initialization_and_steps_through_the_trait() {
         other => panic!("{other:?}"),
     }
 }
+
+/// The analytic Jacobian ([`Muscle::jacobian`] through [`FmuModel::partials`]) against central
+/// differences of the Model Exchange evaluation to 1e-6 relative, at points on both branches of
+/// the force-velocity relation away from the kink, on both limbs of F_isom, below and above the
+/// PEE slack length; the union of the non-zero entries is the declared pattern.
+#[test]
+fn jacobian_matches_central_differences_and_the_pattern() {
+    use crate::partials_check::{assert_pattern, check_me};
+    let mut log = fmi_export::NullLog;
+    let mut v = Values::start(VARIABLES);
+    let mut m = Muscle::new();
+    m.initialize(&mut v, 0.0, &mut log).unwrap();
+    // (l_CE, gamma, u, l_MTC, v_MTC)
+    let points = [
+        (0.1005, 0.5, 0.7, 0.34, 0.05),
+        (0.095, 0.8, 0.3, 0.335, -0.1),
+        (0.085, 0.6, 0.9, 0.33, 0.2),
+        (0.11, 0.3, 0.1, 0.35, -0.3),
+        (0.105, 0.05, 0.5, 0.345, 0.01),
+        (0.1005, 0.1, 0.5, 0.35, 0.2),
+        (0.1005, 0.05, 0.5, 0.35, 0.05),
+        (0.0995, 0.2, 0.5, 0.355, 0.05),
+        (0.0995, 0.5, 0.5, 0.36, 0.05),
+        (0.092, 0.95, 0.95, 0.327, -0.02),
+    ];
+    let mut measured = Vec::new();
+    let mut worst = 0.0_f64;
+    let mut signs = [false; 2];
+    for (l_ce, gamma, u, l_mtc, v_mtc) in points {
+        v.real[U] = u;
+        v.real[L_MTC] = l_mtc;
+        v.real[V_MTC] = v_mtc;
+        let mut w = v.clone();
+        let mut mm = m.clone();
+        mm.me_set_states(&[l_ce, gamma]).unwrap();
+        mm.me_evaluate(&mut w, 0.0, &mut log).unwrap();
+        let v_ce = w.real[V_CE];
+        assert!(v_ce.abs() > 1e-4, "{l_ce} {gamma}: v_CE = {v_ce} near the kink");
+        signs[usize::from(v_ce > 0.0)] = true;
+        let r = check_me(&m, &v, &[l_ce, gamma], 1e-6, 1e-6, &format!("{l_ce} {gamma} {u} {l_mtc} {v_mtc} (v_CE {v_ce})")).unwrap();
+        worst = worst.max(r.max_rel);
+        measured.push(r);
+    }
+    assert_eq!(signs, [true, true], "both branches");
+    eprintln!("muscle: max relative deviation from central differences {worst:e}");
+    assert_pattern::<Muscle>(&measured);
+}
+
+/// At the kink v_CE = 0 (the static equilibrium with v_MTC = 0, where the two branches'
+/// one-sided partials differ) the Jacobian is that of the branch the evaluation took.
+#[test]
+fn jacobian_at_the_kink_is_the_evaluated_branch() {
+    let mut log = fmi_export::NullLog;
+    let mut v = Values::start(VARIABLES);
+    v.real[U] = 0.3;
+    v.boolean[GAMMA_START_IS_U] = true;
+    v.real[V_MTC] = 0.0;
+    let mut m = Muscle::new();
+    m.initialize(&mut v, 0.0, &mut log).unwrap();
+    m.me_evaluate(&mut v, 0.0, &mut log).unwrap();
+    assert!(v.real[V_CE].abs() < 1e-9, "{}", v.real[V_CE]);
+    let inputs = MuscleInputs {
+        u: 0.3,
+        l_mtc: v.real[L_MTC],
+        v_mtc: 0.0,
+    };
+    let j = m.jacobian(&inputs).unwrap();
+    let mu = m.m.as_ref().unwrap();
+    let (s, p) = (mu.s, &mu.p);
+    let taken = phys::evaluate(p, s.l_ce, s.gamma, inputs.l_mtc, 0.0).branch;
+    let pt = phys::partials::MusclePoint {
+        l_ce: s.l_ce,
+        gamma: s.gamma,
+        l_mtc: inputs.l_mtc,
+        v_mtc: 0.0,
+    };
+    let on = |b| phys::partials::jacobian(p, &pt, b);
+    let (con, ecc) = (on(phys::Branch::Concentric), on(phys::Branch::Eccentric));
+    assert!((con.dv[3] - ecc.dv[3]).abs() > 1e-3 * con.dv[3].abs());
+    let want = if taken == phys::Branch::Concentric { con } else { ecc };
+    assert_eq!(j.get("v_CE", "v_MTC"), Some(want.dv[3]));
+    assert_eq!(j.get("F_MTC", "l_CE"), Some(want.df[0]));
+}
