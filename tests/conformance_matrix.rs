@@ -23,8 +23,9 @@
 //! - Lenient where the table is narrower: an input may be set in `instantiated` (footnote 1 names
 //!   only variables with initial = exact/approx; FMI 2.0 inputs carry no `initial`), and any
 //!   variable may be read in `initializationMode` (footnote 2 names outputs and states).
-//! - The optional functions whose capability flag is false (fmi2GetDirectionalDerivative,
-//!   fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives) return fmi2Error "not supported" in
+//! - The optional functions whose capability flag is false (fmi2GetDirectionalDerivative of the
+//!   FMUs without derivatives, fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives) return
+//!   fmi2Error "not supported" in
 //!   the states where the table allows them (which, as any fmi2Error, moves to the error state).
 //! - fmi2GetStatus / fmi2GetIntegerStatus / fmi2GetStringStatus return fmi2Discard (the status is
 //!   not available: fmi2DoStep never returns fmi2Pending), which the standard allows for them.
@@ -69,13 +70,17 @@ fn get_allowed(st: St, v: &Var) -> bool {
 }
 
 /// The expectation for one cell, with the layer's documented choices applied.
-fn expect(func: &str, cell: &str, st: St, var: Option<&'static Var>) -> Expect<St> {
+fn expect(
+    func: &str,
+    cell: &str,
+    st: St,
+    var: Option<&'static Var>,
+    directional: bool,
+) -> Expect<St> {
     let unsupported = matches!(
         func,
-        "fmi2GetDirectionalDerivative"
-            | "fmi2SetRealInputDerivatives"
-            | "fmi2GetRealOutputDerivatives"
-    );
+        "fmi2SetRealInputDerivatives" | "fmi2GetRealOutputDerivatives"
+    ) || (func == "fmi2GetDirectionalDerivative" && !directional);
     let discard_ok = matches!(
         func,
         "fmi2GetStatus" | "fmi2GetIntegerStatus" | "fmi2GetStringStatus"
@@ -307,7 +312,14 @@ fn call(inst: &mut Inst, func: &str, var: Option<&Var>) -> fmi2Status {
                 }
             }
             "fmi2GetDirectionalDerivative" => {
-                let (u, z) = ([0u32], [0u32]);
+                // With derivatives: d (first Real output) / d (first Real input).
+                let fmu = inst.fmu;
+                let pick = |causality| fmu.first(Ty::Real, causality).map_or(0, |v| v.vr);
+                let (u, z) = if fmu.directional {
+                    ([pick("output")], [pick("input")])
+                } else {
+                    ([0u32], [0u32])
+                };
                 (api.fmi2GetDirectionalDerivative)(
                     c,
                     u.as_ptr(),
@@ -417,7 +429,13 @@ impl Harness for Cs {
     fn expect(&self, func: &str, cell: &str, st: St, var: Self::Arg) -> Expect<St> {
         // Without values (n = 0) a conditional cell is a plain call-order question.
         let plain = var.is_none() && cell.chars().all(|c| c.is_ascii_digit());
-        expect(func, if plain { "x" } else { cell }, st, var)
+        expect(
+            func,
+            if plain { "x" } else { cell },
+            st,
+            var,
+            self.0.directional,
+        )
     }
 }
 

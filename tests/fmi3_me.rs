@@ -149,6 +149,18 @@ type FTime = unsafe extern "C" fn(Inst, f64) -> i32;
 type FGetF64 = unsafe extern "C" fn(Inst, *const u32, usize, *mut f64, usize) -> i32;
 type FSetF64 = unsafe extern "C" fn(Inst, *const u32, usize, *const f64, usize) -> i32;
 type FState = unsafe extern "C" fn(Inst, *mut *mut c_void) -> i32;
+/// fmi3GetDirectionalDerivative, fmi3GetAdjointDerivative.
+type FDer = unsafe extern "C" fn(
+    Inst,
+    *const u32,
+    usize,
+    *const u32,
+    usize,
+    *const f64,
+    usize,
+    *mut f64,
+    usize,
+) -> i32;
 type FSetState = unsafe extern "C" fn(Inst, *mut c_void) -> i32;
 type FInstME = unsafe extern "C" fn(
     *const c_char,
@@ -331,6 +343,14 @@ fn call(i: &I, f: &str) -> i32 {
                 assert_eq!(n, want, "{}: {f}", i.fmu.id);
             }
             s
+        }
+        "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" => {
+            // d (first Float64 output) / d (first Float64 input).
+            let g: FDer = f!(i.fmu, f => FDer);
+            let pick = |c: &str| i.fmu.vars.iter().find(|v| v.2 == c).unwrap().1;
+            let (z, u) = (pick("output"), pick("input"));
+            let mut x = 0.0;
+            unsafe { g(i.c, &z, 1, &u, 1, [1.0].as_ptr(), 1, &mut x, 1) }
         }
         "fmi3GetFloat64" => {
             let g: FGetF64 = f!(i.fmu, f => FGetF64);

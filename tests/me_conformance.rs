@@ -236,6 +236,18 @@ impl Harness for Me {
                 "fmi2GetContinuousStates" => (me.get_states)(c, x.as_mut_ptr(), nx),
                 "fmi2GetDerivatives" => (me.get_derivatives)(c, x.as_mut_ptr(), nx),
                 "fmi2GetNominalsOfContinuousStates" => (me.get_nominals)(c, x.as_mut_ptr(), nx),
+                "fmi2GetDirectionalDerivative" => {
+                    // d (first Real output) / d (first Real input).
+                    (i.api().fmi2GetDirectionalDerivative)(
+                        c,
+                        &output.vr,
+                        1,
+                        &input.vr,
+                        1,
+                        [1.0].as_ptr(),
+                        x.as_mut_ptr(),
+                    )
+                }
                 "fmi2DoStep" => i.do_step(0.0, 1e-3),
                 _ => panic!("{f}"),
             }
@@ -283,6 +295,20 @@ impl Harness for Me {
                 "fmi2GetContinuousStates" => (me.get_states)(c, p, len(rng, nx)),
                 "fmi2GetDerivatives" => (me.get_derivatives)(c, p, len(rng, nx)),
                 "fmi2GetNominalsOfContinuousStates" => (me.get_nominals)(c, p, len(rng, nx)),
+                "fmi2GetDirectionalDerivative" => {
+                    // Random value references (some unknown, of another type or no unknown),
+                    // sometimes a null array.
+                    let n = self.fmu.vars.len() as u32 + 2;
+                    let z = [rng.below(n as usize) as u32, rng.below(n as usize) as u32];
+                    let u = [rng.below(n as usize) as u32];
+                    let seed = [rng.range(-2.0, 2.0)];
+                    let sp = if null {
+                        std::ptr::null()
+                    } else {
+                        seed.as_ptr()
+                    };
+                    (i.api().fmi2GetDirectionalDerivative)(c, z.as_ptr(), 2, u.as_ptr(), 1, sp, p)
+                }
                 "fmi2NewDiscreteStates" => {
                     let mut e = fmi2EventInfo::default();
                     let ep = if null { null_mut() } else { &mut e as *mut _ };

@@ -181,6 +181,8 @@ pub struct Fmu {
     pub lib: &'static libloading::Library,
     pub id: String,
     pub guid: String,
+    /// The `<CoSimulation>`'s providesDirectionalDerivative.
+    pub directional: bool,
     pub api: Api,
     pub vars: Vec<Var>,
     /// Number of variables per type (valid value references are 0..count).
@@ -285,6 +287,11 @@ fn open(id: &str) -> Fmu {
     let doc = roxmltree::Document::parse(&xml).unwrap();
     let root = doc.root_element();
     let guid = root.attribute("guid").unwrap().to_string();
+    let directional = root
+        .children()
+        .find(|n| n.has_tag_name("CoSimulation"))
+        .and_then(|n| n.attribute("providesDirectionalDerivative"))
+        == Some("true");
     let mut vars = Vec::new();
     let mut count = HashMap::new();
     for sv in root
@@ -326,6 +333,7 @@ fn open(id: &str) -> Fmu {
         lib,
         id: id.to_string(),
         guid,
+        directional,
         api,
         vars,
         count,

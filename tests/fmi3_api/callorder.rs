@@ -139,12 +139,19 @@ impl Harness for Cs3 {
         let unsupported = [
             "fmi3EnterConfigurationMode",
             "fmi3EnterEventMode",
-            "fmi3GetDirectionalDerivative",
             "fmi3GetOutputDerivatives",
         ];
+        let derivatives = ["fmi3GetDirectionalDerivative", "fmi3GetAdjointDerivative"];
+        let directional = self
+            .0
+            .xml
+            .contains(r#"providesDirectionalDerivatives="true""#);
         match (cell, func, st) {
             ("-", _, _) => Expect::Illegal,
             (_, f, _) if unsupported.contains(&f) => Expect::Refused("not supported"),
+            (_, f, _) if derivatives.contains(&f) && !directional => {
+                Expect::Refused("not supported")
+            }
             (_, "fmi3SetFMUState", St::Error) => Expect::Ok {
                 next: Some(St::Step),
                 discard_ok: false,
@@ -228,7 +235,7 @@ impl Harness for Cs3 {
                     let mut k = 0;
                     f!(fmu, "fmi3GetNumberOfVariableDependencies": F)(c, out, &mut k)
                 }
-                "fmi3GetDirectionalDerivative" => {
+                "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" => {
                     type F = unsafe extern "C" fn(
                         Inst,
                         *const u32,
@@ -240,7 +247,11 @@ impl Harness for Cs3 {
                         *mut f64,
                         usize,
                     ) -> i32;
-                    let g: F = f!(fmu, "fmi3GetDirectionalDerivative": F);
+                    let g: F = if func == "fmi3GetAdjointDerivative" {
+                        f!(fmu, "fmi3GetAdjointDerivative": F)
+                    } else {
+                        f!(fmu, "fmi3GetDirectionalDerivative": F)
+                    };
                     g(
                         c,
                         &out,

@@ -69,6 +69,39 @@ pub fn call(i: &I, f: &str, rng: &mut Rng, t: &mut Time) -> i32 {
             };
             unsafe { g(i.c, p, len) }
         }
+        "fmi3GetDirectionalDerivative" | "fmi3GetAdjointDerivative" if bad => {
+            // Random value references (unknown ones, time, inputs as unknowns), wrong lengths,
+            // null arrays.
+            let g: FDer = f!(fmu, f => FDer);
+            let top = fmu.vars.len() + 3;
+            let z = [rng.below(top) as u32, rng.below(top) as u32];
+            let u = [rng.below(top) as u32];
+            let seed = [1.0, -1.0];
+            let mut out = [0.0; 2];
+            let sp = if rng.chance(0.3) {
+                null()
+            } else {
+                seed.as_ptr()
+            };
+            let (ns, nout) = if f == "fmi3GetAdjointDerivative" {
+                (2, 1)
+            } else {
+                (1, 2)
+            };
+            unsafe {
+                g(
+                    i.c,
+                    z.as_ptr(),
+                    2,
+                    u.as_ptr(),
+                    1,
+                    sp,
+                    n(ns, rng).min(2),
+                    out.as_mut_ptr(),
+                    nout,
+                )
+            }
+        }
         "fmi3UpdateDiscreteStates" if bad => {
             let g: FUpd = f!(fmu, f => FUpd);
             let mut b = false;

@@ -50,6 +50,7 @@ pub static TABLE: Table<St> = Table {
         fmi2GetContinuousStates            -    x    x    x    x    7
         fmi2GetDerivatives                 -    -    x    x    x    7
         fmi2GetNominalsOfContinuousStates  x    -    x    x    x    7
+        fmi2GetDirectionalDerivative       -    x    x    x    x    7
         fmi2DoStep                         -    -    -    -    -    -
     ",
     next,

@@ -54,6 +54,7 @@ pub static TABLE: Table<St> = Table {
         fmi3SetBoolean                        x    x    x    -    -
         fmi3GetNumberOfVariableDependencies   x    x    x    x    -
         fmi3GetDirectionalDerivative          -    x    x    x    -
+        fmi3GetAdjointDerivative              -    x    x    x    -
         fmi3GetOutputDerivatives              -    -    x    x    -
         fmi3DoStep                            -    -    x    -    -
         fmi3GetFMUState                       x    x    x    x    -

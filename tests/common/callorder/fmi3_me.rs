@@ -42,6 +42,8 @@ pub static TABLE: Table<St> = Table {
         fmi3GetEventIndicators               -    x    x    x    x    -
         fmi3GetContinuousStates              -    x    x    x    x    -
         fmi3GetNominalsOfContinuousStates    -    x    x    x    x    -
+        fmi3GetDirectionalDerivative         -    x    x    x    x    -
+        fmi3GetAdjointDerivative             -    x    x    x    x    -
         fmi3GetNumberOfContinuousStates      x    x    x    x    x    -
         fmi3GetNumberOfEventIndicators       x    x    x    x    x    -
         fmi3GetFloat64                       -    x    x    x    x    -
