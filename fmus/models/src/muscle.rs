@@ -374,8 +374,10 @@ impl Muscle {
     }
 }
 
-/// The knowns of [`Muscle::jacobian`]: the continuous states and the Real inputs.
-pub const JACOBIAN_KNOWNS: [&str; 5] = ["l_CE", "gamma", "u", "l_MTC", "v_MTC"];
+/// The knowns of [`Muscle::jacobian`]: the continuous states and the Real inputs (a_MTC, the
+/// acceleration of the co-simulation's input hold, moves nothing at the instant it is set, so its
+/// column is 0).
+pub const JACOBIAN_KNOWNS: [&str; 6] = ["l_CE", "gamma", "u", "l_MTC", "v_MTC", "a_MTC"];
 /// The unknowns of [`Muscle::jacobian`]: the state derivatives (v_CE, an output too, and
 /// der(gamma)) and the other Real outputs.
 pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
@@ -403,7 +405,7 @@ impl Muscle {
     /// theorem, Hatze's (M11), (M12), the element forces (M1)-(M7)) on the branch of the
     /// force-velocity relation that the evaluation takes there ([`phys::solve_v_ce`]: at the
     /// kink v_CE = 0, the concentric one). `None` before initialization.
-    pub fn jacobian(&self, inputs: &MuscleInputs) -> Option<Jacobian<12, 5>> {
+    pub fn jacobian(&self, inputs: &MuscleInputs) -> Option<Jacobian<12, 6>> {
         let m = self.m.as_ref()?;
         let p = &m.p;
         let (l_ce, gamma) = (m.s.l_ce, m.s.gamma);
@@ -417,18 +419,18 @@ impl Muscle {
             v_mtc: inputs.v_mtc,
         };
         let jm = phys::partials::jacobian(p, &pt, branch);
-        // (l_CE, gamma, l_MTC, v_MTC) -> (l_CE, gamma, u, l_MTC, v_MTC).
-        let cols = |z: [f64; 4]| [z[0], z[1], 0.0, z[2], z[3]];
+        // (l_CE, gamma, l_MTC, v_MTC) -> (l_CE, gamma, u, l_MTC, v_MTC, a_MTC).
+        let cols = |z: [f64; 4]| [z[0], z[1], 0.0, z[2], z[3], 0.0];
         let (dg_du, dg_dgamma) = phys::gamma_dot_partials(p);
         let o = &jm.outputs;
         let mut j = Jacobian::zeros(JACOBIAN_UNKNOWNS, JACOBIAN_KNOWNS);
         j.d = [
             cols(jm.dv),
-            [0.0, dg_dgamma, dg_du, 0.0, 0.0],
+            [0.0, dg_dgamma, dg_du, 0.0, 0.0, 0.0],
             cols(jm.df),
-            [1.0, 0.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
             cols(o.q),
-            [0.0, 1.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
             cols(o.f_see),
             cols(o.f_pee),
             cols(o.f_ce),

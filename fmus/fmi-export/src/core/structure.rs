@@ -368,7 +368,7 @@ pub fn me_problems<M: FmuModel>() -> Vec<String> {
 }
 
 /// The problems of the partial derivatives ([`FmuModel::PARTIALS`]) against the table: a known
-/// that is no state or Real input, a derivative or Real output without a row, an unknown that is
+/// that is no state or Real input, a Real input that is no known, a derivative or Real output without a row, an unknown that is
 /// neither, an output whose row's inputs differ from its declared direct feedthrough (the Real
 /// inputs of [`VarDef::depends`] and [`VarDef::depends_linearly`]), a derivative whose row has an
 /// input that is no derivative input.
@@ -386,6 +386,11 @@ pub fn partials_problems<M: FmuModel>() -> Vec<String> {
     for k in parts.knowns {
         if !spec.iter().any(|s| s.state == *k) && !real_input(k) {
             p.push(format!("partials: known {k} is no state or Real input"));
+        }
+    }
+    for d in M::VARIABLES {
+        if real_input(d.name) && parts.col(d.name).is_none() {
+            p.push(format!("partials: Real input {} is no known", d.name));
         }
     }
     let is_derivative = |n: &str| spec.iter().any(|s| s.derivative == n);
