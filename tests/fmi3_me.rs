@@ -628,3 +628,8 @@ mod fmi2;
 /// The fuzz.
 #[path = "fmi3_me/fuzz.rs"]
 mod fuzz;
+
+/// fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative against FMI 2.0's directional
+/// derivative and each other.
+#[path = "fmi3_me/derivatives.rs"]
+mod derivatives;

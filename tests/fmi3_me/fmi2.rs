@@ -4,15 +4,15 @@
 use super::*;
 
 /// The FMI 2.0 Model Exchange instance of the same FMU (target/fmu/<id>.fmu).
-struct Me2 {
-    i: capi::Inst,
+pub(super) struct Me2 {
+    pub(super) i: capi::Inst,
     get_dx: unsafe extern "C" fn(fmi2Component, *mut f64, usize) -> fmi2Status,
     get_z: unsafe extern "C" fn(fmi2Component, *mut f64, usize) -> fmi2Status,
-    set_x: unsafe extern "C" fn(fmi2Component, *const f64, usize) -> fmi2Status,
+    pub(super) set_x: unsafe extern "C" fn(fmi2Component, *const f64, usize) -> fmi2Status,
     set_t: unsafe extern "C" fn(fmi2Component, f64) -> fmi2Status,
 }
 
-fn me2(id: &str) -> Me2 {
+pub(super) fn me2(id: &str) -> Me2 {
     let fmu = capi::load(id);
     let sink = Box::new(Sink::default());
     let cb = capi::Callbacks {
@@ -65,7 +65,7 @@ fn me2(id: &str) -> Me2 {
 }
 
 /// The continuous inputs driven in [`derivatives_equal_fmi2`], with values in their ranges.
-fn driven(id: &str) -> &'static [(&'static str, [f64; 3])] {
+pub(super) fn driven(id: &str) -> &'static [(&'static str, [f64; 3])] {
     match id {
         "muscle" => &[("u", [0.2, 0.6, 0.95]), ("l_MTC", [0.33, 0.34, 0.345])],
         "pendulum" => &[("tau", [1.0, -2.0, 5.0]), ("F_flexor", [0.0, 100.0, 300.0])],
