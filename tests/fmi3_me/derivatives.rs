@@ -65,7 +65,7 @@ fn adjoint_is_the_transpose_and_forward_equals_fmi2() {
             e
         };
         // Forward: column k of J, FMI 3.0 and FMI 2.0.
-        let mut jac = vec![vec![0.0; u.len()]; z.len()];
+        let mut cols = Vec::new();
         for k in 0..u.len() {
             let (s, col) = call(
                 &three,
@@ -91,10 +91,11 @@ fn adjoint_is_the_transpose_and_forward_equals_fmi2() {
             assert_eq!(s2, fmi2OK);
             let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
             assert_eq!(bits(&col), bits(&col2), "{id}: column {k}");
-            for (r, c) in col.iter().enumerate() {
-                jac[r][k] = *c;
-            }
+            cols.push(col);
         }
+        let jac: Vec<Vec<f64>> = (0..z.len())
+            .map(|r| cols.iter().map(|c| c[r]).collect())
+            .collect();
         assert!(jac.iter().flatten().any(|&a| a != 0.0), "{id}");
         // Adjoint: row r of J with a unit seed on unknown r.
         for (r, row) in jac.iter().enumerate() {
