@@ -19,7 +19,7 @@ cargo test --release --quiet --test platform_runs
 win=(--release -p capi_tests --features win64 --target x86_64-pc-windows-gnu)
 # The Windows-only code of the tests (cfg(windows)), which the Linux clippy run does not see.
 cargo clippy "${win[@]}" --all-targets --quiet -- -D warnings
-cargo test "${win[@]}" --test conformance_matrix --test fuzz_c_api --test me_conformance --test fmi3_me --test fmi3_api
+cargo test "${win[@]}" --test conformance_matrix --test fuzz_c_api --test me_conformance --test fmi3_me --test fmi3_api --test directional_derivatives
 # With the report of which outputs differ from linux64 and by how much.
 cargo test "${win[@]}" --test platform_runs -- --nocapture
 # The master built for Windows: its CSVs byte for byte against the Linux master's.
