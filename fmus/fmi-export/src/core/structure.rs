@@ -363,7 +363,6 @@ pub fn me_problems<M: FmuModel>() -> Vec<String> {
             p.push(format!("Model Exchange: derivative input {n} is no input"));
         }
     }
-    p.extend(partials_problems::<M>());
     p
 }
 

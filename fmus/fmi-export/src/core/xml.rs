@@ -96,6 +96,7 @@ pub fn problems<M: FmuModel>() -> Vec<String> {
     let mut p = crate::core::vars::check_table(M::VARIABLES);
     p.extend(crate::core::structure::problems::<M>());
     p.extend(crate::core::structure::me_problems::<M>());
+    p.extend(crate::core::structure::partials_problems::<M>());
     for d in M::VARIABLES {
         if let Some(u) = d.unit {
             if base_unit(u).is_none() {
