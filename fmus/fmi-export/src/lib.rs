@@ -50,9 +50,9 @@ pub mod fmi2;
 pub mod fmi3;
 mod info;
 
-pub use crate::core::derivatives::Partials;
 pub use crate::core::log::{Category, Log, NullLog};
 pub use crate::core::model::{FmuModel, ModelError, StepOutcome};
+pub use crate::core::partials::Partials;
 pub use crate::core::state::RunState;
 pub use crate::core::vars::{Causality, Kind, Values, VarDef, Variability};
 pub use crate::core::{me_spec as me, structure, vars};

@@ -5,7 +5,7 @@
 //!
 //! - the model side: [`model`] (the [`crate::FmuModel`] trait), [`vars`] (the variable table),
 //!   [`structure`] (the ModelStructure's dependencies), [`me_spec`] (the Model Exchange
-//!   declaration);
+//!   declaration), [`partials`] (the declared pattern of the analytic partials);
 //! - the instance: [`instance`], [`state`] (the [`state::RunState`] an FMU state snapshots, and
 //!   its serialized form), [`log`] (categories, [`log::Log`], the instance's logger), [`status`];
 //! - the guard every function runs through: [`guard::with_in`] (pointer and call-order checks,
@@ -32,6 +32,7 @@ pub mod machine;
 pub mod me_spec;
 pub mod model;
 pub mod model_exchange;
+pub mod partials;
 pub mod ptr;
 pub mod state;
 pub mod status;

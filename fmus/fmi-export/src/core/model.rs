@@ -2,9 +2,9 @@
 //! optionally Model Exchange), the errors its functions return ([`ModelError`]) and what a step
 //! means ([`StepOutcome`]). Implementations contain no FFI.
 
-use crate::core::derivatives::Partials;
 use crate::core::log::Log;
 use crate::core::me_spec;
+use crate::core::partials::Partials;
 use crate::core::vars::{Values, VarDef};
 use serde::{de::DeserializeOwned, Serialize};
 
