@@ -312,7 +312,7 @@ fn main() -> Result<()> {
             std::fs::create_dir_all(&results)?;
             print!(
                 "{}",
-                hill_cosim::stability::e6maps::run(Path::new("."), &results, &opt)?
+                hill_cosim::stability::e6agree::run(Path::new("."), &results, &opt)?
             );
             hill_cosim::stability::e6arm::run(Path::new("."), &results, &opt)?;
         }

@@ -378,7 +378,7 @@ pub fn calibrations(f: &Facts, table: &str) -> String {
 /// The E6 section: the agreement file and the maps, when `hill reproduce` found them.
 pub fn e6(out: &Path) -> String {
     let mut md = String::new();
-    if let Some(s) = crate::stability::e6maps::report_section(out) {
+    if let Some(s) = crate::stability::e6agree::report_section(out) {
         md.push_str(&s);
         md.push('\n');
         for f in [

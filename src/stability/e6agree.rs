@@ -27,8 +27,10 @@
 //!   prediction |H| A, arg H ([`super::response`], A = 1 deg); the relative deviation of the
 //!   amplitude and the deviation of the phase, per cell in `e6_sway_<actuator>.csv`.
 
-use super::e6maps::{Cell, Setup};
+use super::e6maps::{write_linear, Cell, Setup, MAPS};
+use super::Options;
 use super::Verdict;
+use crate::master::Loaded;
 use crate::outcome::{Status, FLOOR};
 use crate::output::{write_atomic, Csv};
 use crate::sweep;
@@ -470,4 +472,38 @@ pub fn tables(maps: &[MapRows]) -> (String, Csv) {
         );
     }
     (md, csv)
+}
+
+/// Compute the linear maps of both E6 gain maps (from `root/experiments`), compare them with the
+/// simulated maps in `dir` (`e6_gains_<actuator>.csv`, where present), and write
+/// `e6_linear_<actuator>.csv`, `e6_sway_<actuator>.csv`, `e6_agreement.csv` and
+/// `e6_agreement.md` into `dir` (this module). Returns the Markdown.
+pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
+    let mut maps = Vec::new();
+    for (act, stem) in MAPS {
+        let file = root.join(format!("experiments/{stem}.json"));
+        let s = Setup::from_file(&file)?;
+        let cells = s.cells(opt)?;
+        write_linear(dir, act, &s, &cells)?;
+        let sim = dir.join(format!("{stem}.csv"));
+        let horizon = Loaded::from_file(&file).map(|l| l.exp.stop - l.exp.start)?;
+        let found = if sim.exists() {
+            let (rows, sway) = agreement(&s, &cells, &sim, horizon)?;
+            write_sway(dir, act, &sway)?;
+            Some(rows)
+        } else {
+            None
+        };
+        maps.push((act, stem, horizon, found));
+    }
+    let (md, csv) = tables(&maps);
+    write_atomic(dir, "e6_agreement.csv", &csv.into_bytes())?;
+    write_atomic(dir, "e6_agreement.md", md.as_bytes())?;
+    Ok(md)
+}
+
+/// The report's E6 section: `out/e6/e6_agreement.md` when E6 was run into `out` (`hill
+/// e6-theory`), else nothing (then the report does not change).
+pub fn report_section(out: &Path) -> Option<String> {
+    std::fs::read_to_string(out.join("e6").join("e6_agreement.md")).ok()
 }

@@ -258,37 +258,3 @@ pub fn write_linear(dir: &Path, actuator: &str, s: &Setup, cells: &[Cell]) -> Re
     write_atomic(dir, &format!("e6_linear_{actuator}.csv"), &csv.into_bytes())?;
     Ok(())
 }
-
-/// Compute the linear maps of both E6 gain maps (from `root/experiments`), compare them with the
-/// simulated maps in `dir` (`e6_gains_<actuator>.csv`, where present), and write
-/// `e6_linear_<actuator>.csv`, `e6_sway_<actuator>.csv`, `e6_agreement.csv` and
-/// `e6_agreement.md` into `dir` ([`super::e6agree`]). Returns the Markdown.
-pub fn run(root: &Path, dir: &Path, opt: &Options) -> Result<String> {
-    let mut maps = Vec::new();
-    for (act, stem) in MAPS {
-        let file = root.join(format!("experiments/{stem}.json"));
-        let s = Setup::from_file(&file)?;
-        let cells = s.cells(opt)?;
-        write_linear(dir, act, &s, &cells)?;
-        let sim = dir.join(format!("{stem}.csv"));
-        let horizon = Loaded::from_file(&file).map(|l| l.exp.stop - l.exp.start)?;
-        let found = if sim.exists() {
-            let (rows, sway) = super::e6agree::agreement(&s, &cells, &sim, horizon)?;
-            super::e6agree::write_sway(dir, act, &sway)?;
-            Some(rows)
-        } else {
-            None
-        };
-        maps.push((act, stem, horizon, found));
-    }
-    let (md, csv) = super::e6agree::tables(&maps);
-    write_atomic(dir, "e6_agreement.csv", &csv.into_bytes())?;
-    write_atomic(dir, "e6_agreement.md", md.as_bytes())?;
-    Ok(md)
-}
-
-/// The report's E6 section: `out/e6/e6_agreement.md` when E6 was run into `out` (`hill
-/// e6-theory`), else nothing (then the report does not change).
-pub fn report_section(out: &Path) -> Option<String> {
-    std::fs::read_to_string(out.join("e6").join("e6_agreement.md")).ok()
-}
