@@ -8,7 +8,7 @@ FMU2Slave, the figures drawn with matplotlib, everything into one folder (defaul
 
 - E1 (Table 1): (A.6) in numpy beside the published values (no FMU involved, as in `hill e1`).
 - E2 (isometric) and E3 (Fig. 3a): the packaged motor_disc_rig FMU at 1 ms communication steps
-  (= its 1 kHz sampling), the seeds of src/experiments/e2.rs and e3.rs.
+  (= its 1 kHz sampling), the seeds of src/experiments/e2.rs and e3/mod.rs.
 - E4 (Fig. 3b): experiments/e4_fv_six_muscles.json, read at its evaluate_at.
 - E5 (Fig. 4): experiments/e5_torque.json and e5_muscles.json run to 60 s (outcome.LONG_STOP, as
   `hill e5`), the table of the first 20 s, the stance outcome of each 60 s run (scripts/outcome.py,

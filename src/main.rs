@@ -248,7 +248,7 @@ fn main() -> Result<()> {
             print!("{}", hill_cosim::experiments::e2::run(&out)?);
         }
         Cmd::E3 { out } => {
-            print!("{}", hill_cosim::experiments::e3::run(&out)?);
+            print!("{}", hill_cosim::experiments::e3::report::run(&out)?);
         }
         Cmd::E4 { file, out } => {
             print!("{}", {

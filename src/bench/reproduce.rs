@@ -74,7 +74,7 @@ pub(super) fn reproduce(ctx: &Ctx, md: &mut String, targets: &mut Vec<Target>) -
         })?;
         stage(
             "E3 quick releases (6 x 190 rig trials, fits, figure)",
-            &mut || crate::experiments::e3::run(&out).map(|_| ()),
+            &mut || crate::experiments::e3::report::run(&out).map(|_| ()),
         )?;
         stage("E4 (60 CE co-simulations)", &mut || {
             crate::experiments::e4::run(

@@ -69,7 +69,7 @@ pub fn reproduce(
     progress("E3 quick releases on the rig");
     let hw = RigParams::default_hardware();
     let e3 = super::e3::compute(&hw)?;
-    let e3_md = super::e3::write(out, &hw, &e3)?;
+    let e3_md = super::e3::report::write(out, &hw, &e3)?;
     progress("E4 six muscles");
     let (e4_md, e4_points) = super::e4::run(
         &root.join("experiments/e4_fv_six_muscles.json"),
