@@ -259,10 +259,11 @@ fn main() -> Result<()> {
         Cmd::E5 { out } => {
             require_fmu_dir(fmu_dir)?;
             let pb = progress_bar(24);
-            let (md, ..) = hill_cosim::experiments::e5::run(Path::new("."), fmu_dir, &out, &|m| {
-                pb.set_message(m.to_string());
-                pb.inc(1);
-            })?;
+            let (md, ..) =
+                hill_cosim::experiments::e5_run::run(Path::new("."), fmu_dir, &out, &|m| {
+                    pb.set_message(m.to_string());
+                    pb.inc(1);
+                })?;
             pb.finish_and_clear();
             print!("{md}");
         }
@@ -289,7 +290,7 @@ fn main() -> Result<()> {
             let cal = hill_cosim::experiments::e5::calibration()?;
             let opt = hill_cosim::stability::Options {
                 collocation,
-                ..Default::default()
+                ..hill_cosim::stability::Options::at_step(hill_cosim::experiments::e5::STEP)
             };
             print!(
                 "{}",
@@ -307,7 +308,7 @@ fn main() -> Result<()> {
         } => {
             let opt = hill_cosim::stability::Options {
                 collocation,
-                ..Default::default()
+                ..hill_cosim::stability::Options::at_step(hill_cosim::experiments::e5::STEP)
             };
             std::fs::create_dir_all(&results)?;
             print!(

@@ -3,7 +3,6 @@
 
 use super::measure::{process_cpu, run_measured};
 use super::{scratch_dir, verdict, Ctx, Target};
-use crate::experiments::e5;
 use anyhow::{anyhow, Result};
 use std::fmt::Write as _;
 use std::process::Command;
@@ -86,7 +85,7 @@ pub(super) fn reproduce(ctx: &Ctx, md: &mut String, targets: &mut Vec<Target>) -
         })?;
         stage(
             "E5 (18 co-simulations, 18 references, 72 in-process runs, calibration, figure)",
-            &mut || e5::run(root, fmu_dir, &out, &|_| {}).map(|_| ()),
+            &mut || crate::experiments::e5_run::run(root, fmu_dir, &out, &|_| {}).map(|_| ()),
         )?;
         let _ = writeln!(
             md,

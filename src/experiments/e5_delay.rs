@@ -10,6 +10,7 @@
 //! at half their critical delay and 0.05 s beyond it, ramp, [`LONG_STOP`] s through the FMUs.
 
 use super::e5::experiment_path;
+use super::e5::STEP;
 use super::e5_verdict::pendulum_of;
 use crate::master::{Loaded, Prepared, Value};
 use crate::outcome::{classify_times, Status, LONG_STOP};
@@ -38,7 +39,7 @@ pub const DELAYS: &str = "0, 0.025, ..., 0.3 s";
 pub fn options() -> Options {
     Options {
         collocation: 12,
-        ..Options::default()
+        ..Options::at_step(STEP)
     }
 }
 

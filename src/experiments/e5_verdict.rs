@@ -9,6 +9,7 @@
 //! - the simulated run of [`crate::outcome::LONG_STOP`] s stands (`upright` or `swaying`,
 //!   [`crate::outcome::classify`]).
 
+use super::e5::STEP;
 use crate::outcome::{classify_times, Measures as Classified, Status, LONG_STOP};
 use crate::output::Csv;
 use crate::stability::report::format_root;
@@ -59,7 +60,7 @@ pub fn linear_with(
     mp: &MuscleParams,
 ) -> Result<Linear> {
     let pend = pendulum_of(cal);
-    let opt = Options::default();
+    let opt = Options::at_step(STEP);
     Ok(match actuator {
         Actuator::Torque => {
             let s = stability::torque_loop(&pend, c, &opt)?;

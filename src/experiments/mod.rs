@@ -10,6 +10,7 @@ pub mod e5_calgrid;
 pub mod e5_delay;
 pub mod e5_fig4;
 pub mod e5_mono;
+pub mod e5_run;
 pub mod e5_search;
 pub mod e5_sensitivity;
 pub mod e5_verdict;

@@ -5,6 +5,7 @@
 //! the delay, E6, an appendix (coupling error, numerics, the 20 s rule) and an index of the files.
 
 use super::claims::{self, Delay, Run, Study, Verdicts};
+use super::e5::STEP;
 use super::e5_calgrid::{self, Member, TorqueSide};
 use super::report_text::{self, Facts};
 use crate::output::write_atomic;
@@ -77,7 +78,7 @@ pub fn reproduce(
         out,
     )?;
     let (e5_md, cal, claims20, decided, mono_md, results, twenty) =
-        super::e5::run(root, fmu_dir, out, progress)?;
+        super::e5_run::run(root, fmu_dir, out, progress)?;
     progress("E5 delay sweep");
     let (delay_md, delay) = super::e5_delay::run(root, fmu_dir, out, &cal)?;
     let study = e5_runs(&decided, &results)?;
@@ -109,7 +110,7 @@ pub fn reproduce(
     let stability = crate::stability::report::paper_gains(
         &cal,
         hill_physics::delay_pid::DelayPidParams::default().delay,
-        &crate::stability::Options::default(),
+        &crate::stability::Options::at_step(STEP),
     )?;
     write_atomic(out, "stability_paper_gains.md", stability.as_bytes())?;
 

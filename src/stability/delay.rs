@@ -139,6 +139,7 @@ pub fn critical_delay(delays: &[f64], stable: impl Fn(f64) -> Result<bool>) -> R
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::experiments::e5::STEP;
     use crate::stability::Derivative;
 
     fn pend() -> PendulumParams {
@@ -154,7 +155,7 @@ mod tests {
         Options {
             derivative: Derivative::Exact,
             collocation: 12,
-            ..Options::default()
+            ..Options::at_step(STEP)
         }
     }
 
@@ -263,11 +264,11 @@ mod tests {
         );
         let coarse = Options {
             collocation: 12,
-            ..Options::default()
+            ..Options::at_step(STEP)
         };
         let fine = Options {
             collocation: 24,
-            ..Options::default()
+            ..Options::at_step(STEP)
         };
         for (kp, kd) in [(0.5, 0.2), (1.0, 0.3), (2.0, 1.0), (0.2, 0.0)] {
             let c = controller(&base, ControllerMode::Pid, 0.3, kp, kd);

@@ -95,18 +95,17 @@ pub struct Options {
 /// The rightmost roots refined by Newton (conjugates counted separately).
 pub const REFINED: usize = 6;
 
-impl Default for Options {
-    /// N = 16, the FMU's derivative at the E5 communication step (1 ms), Newton refinement.
-    /// Measured: without refinement the rightmost roots of the muscle loop (Kp 0 ... 4,
-    /// Kd 0 ... 2, every branch) agree with N = 64 to 1e-11 for N >= 10; those of the torque loop
-    /// at the paper's P gain to 5e-14 for N >= 6 (`collocation_converges_spectrally_in_n`).
-    /// One muscle spectrum takes about 12 ms (Schur form of a 119 x 119 matrix).
-    fn default() -> Self {
+impl Options {
+    /// N = 16, the FMU's derivative at the communication step `step` (s) of the loop's master
+    /// (the E5 and E6 files: 1 ms), Newton refinement. Measured: without refinement the
+    /// rightmost roots of the muscle loop (Kp 0 ... 4, Kd 0 ... 2, every branch) agree with
+    /// N = 64 to 1e-11 for N >= 10; those of the torque loop at the paper's P gain to 5e-14 for
+    /// N >= 6 (`collocation_converges_spectrally_in_n`). One muscle spectrum takes about 12 ms
+    /// (Schur form of a 119 x 119 matrix).
+    pub fn at_step(step: f64) -> Self {
         Self {
             collocation: 16,
-            derivative: Derivative::BackwardDifference {
-                step: crate::experiments::e5::STEP,
-            },
+            derivative: Derivative::BackwardDifference { step },
             refine: true,
         }
     }

@@ -2,6 +2,7 @@
 //! J s^2 - m g h + (Kp + Kd s + Ki / s) e^{-s tau} = 0, and the collocation's convergence in N.
 
 use super::*;
+use crate::experiments::e5::STEP;
 use hill_physics::delay_pid::ControllerMode;
 
 fn pend() -> PendulumParams {
@@ -27,7 +28,7 @@ fn ctrl(mode: ControllerMode, kp: f64, ki: f64, kd: f64, delay: f64) -> DelayPid
 fn exact() -> Options {
     Options {
         derivative: Derivative::Exact,
-        ..Options::default()
+        ..Options::at_step(STEP)
     }
 }
 
@@ -90,7 +91,7 @@ fn boundary_kp_equal_mgh_has_a_root_at_zero() {
     assert!(sp.roots.iter().all(|r| r.norm() < 1e-7), "{:?}", sp.roots);
     // A simple root at 0 with a derivative term, with and without delay, either derivative law.
     for (delay, kd) in [(0.0, 50.0), (0.1, 50.0), (0.05, 200.0)] {
-        for opt in [exact(), Options::default()] {
+        for opt in [exact(), Options::at_step(STEP)] {
             if delay == 0.0 && opt.derivative != Derivative::Exact {
                 continue;
             }
@@ -215,7 +216,7 @@ fn kp_below_mgh_is_unstable_whatever_the_derivative_gain() {
     for tau in [0.0, 0.05, 0.1] {
         for kd in [0.0, 50.0, 500.0] {
             for ki in [0.0, 50.0] {
-                for opt in [exact(), Options::default()] {
+                for opt in [exact(), Options::at_step(STEP)] {
                     let c = ctrl(ControllerMode::Pid, 0.9 * mgh(), ki, kd, tau);
                     let sp = spectrum(&c, &opt);
                     assert_eq!(
@@ -240,11 +241,11 @@ fn kp_below_mgh_is_unstable_whatever_the_derivative_gain() {
 fn paper_torque_gains_p_unstable_pid_stable() {
     let p = spectrum(
         &ctrl(ControllerMode::P, 500.0, 0.0, 0.0, 0.1),
-        &Options::default(),
+        &Options::at_step(STEP),
     );
     assert_eq!(p.verdict(), Verdict::Unstable);
     assert!((p.rightmost() - C64::new(0.525281, 0.663188)).norm() < 1e-6);
-    for opt in [exact(), Options::default()] {
+    for opt in [exact(), Options::at_step(STEP)] {
         let pid = spectrum(&ctrl(ControllerMode::Pid, 500.0, 50.0, 500.0, 0.1), &opt);
         assert_eq!(pid.verdict(), Verdict::Stable);
         assert!((pid.rightmost() - C64::new(-0.0326, 0.3317)).norm() < 1e-3);
@@ -259,7 +260,7 @@ fn backward_difference_tends_to_the_exact_derivative() {
     for step in [4e-3, 2e-3, 1e-3, 5e-4] {
         let opt = Options {
             derivative: Derivative::BackwardDifference { step },
-            ..Options::default()
+            ..Options::at_step(STEP)
         };
         let d = (spectrum(&c, &opt).rightmost() - exact_root).norm();
         assert!(d < last * 0.6 && d < 0.1 * step, "step {step}: {d:e}");

@@ -4,6 +4,7 @@
 use super::e6agree::{agreement, agrees, reason, Run};
 use super::e6maps::{Cell, Setup};
 use super::{Options, Verdict, C64};
+use crate::experiments::e5::STEP;
 use crate::outcome::Status;
 use std::path::Path;
 
@@ -22,7 +23,7 @@ fn torque_map_boundary_data_follow_the_closed_forms() {
     s.kp = s.kp.iter().step_by(5).copied().collect();
     s.kd = s.kd.iter().step_by(5).copied().collect();
     let cells = s
-        .cells(&Options::default())
+        .cells(&Options::at_step(STEP))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(cells.len(), 2 * s.kp.len() * s.kd.len());
     for c in &cells {
@@ -40,7 +41,7 @@ fn torque_map_boundary_data_follow_the_closed_forms() {
     assert!(cells.iter().any(|c| c.ki > 0.0 && c.stable()));
     // At Kd = 0 the rightmost root is real and positive just above Kp = m g h (delay > 0).
     let c = s
-        .cell(0.0, 1.01 * mgh, 0.0, &Options::default())
+        .cell(0.0, 1.01 * mgh, 0.0, &Options::at_step(STEP))
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(Verdict::of(c.abscissa), Verdict::Unstable);
 }
@@ -51,7 +52,7 @@ fn muscle_cells_are_stable_only_if_every_branch_is() {
     assert!(s.muscles);
     for (kp, kd) in [(1.0, 0.3), (0.0, 0.0), (4.0, 2.0), (2.0, 0.5)] {
         let c = s
-            .cell(0.0, kp, kd, &Options::default())
+            .cell(0.0, kp, kd, &Options::at_step(STEP))
             .unwrap_or_else(|e| panic!("{e}"));
         let b = c.branches.unwrap_or_else(|| panic!("no branches"));
         assert_eq!(
@@ -115,7 +116,7 @@ fn disagreements_get_a_reason_and_counts_add_up() {
     s.kp = vec![0.0, 500.0];
     s.kd = vec![0.0, 500.0];
     let cells = s
-        .cells(&Options::default())
+        .cells(&Options::at_step(STEP))
         .unwrap_or_else(|e| panic!("{e}"));
     let stable = cells
         .iter()

@@ -4,6 +4,7 @@
 //! branch (one muscle shortening while the other lengthens).
 
 use super::*;
+use crate::experiments::e5::STEP;
 use crate::stance::{e5_setup, reference, Actuator};
 use hill_physics::delay_pid::ControllerMode;
 use hill_physics::pendulum::Perturbation;
@@ -48,7 +49,7 @@ fn linearization_predicts_the_reference_simulation() {
     .unwrap_or_else(|e| panic!("{e}"));
     let opt = Options {
         derivative: Derivative::Exact,
-        ..Options::default()
+        ..Options::at_step(STEP)
     };
     // (mode, fit window (s), Prony order, tolerance on the rightmost root (1/s)). Measured fits
     // against the mixed branch: none -2.5863 +- 1.6021i / -2.5766 +- 1.6062i (and -3.237 /
