@@ -4,7 +4,7 @@
 
 use super::muscle_lin::{jacobian, MusclePoint, GAMMA, L_CE, L_MTC};
 use super::*;
-use crate::experiments::e5::STEP;
+use crate::experiments::e5::STEP as E5_STEP;
 use hill_physics::delay_pid::ControllerMode;
 use hill_physics::muscle::{evaluate, statics, ValidParams};
 
@@ -190,7 +190,7 @@ fn mixed_branches_are_mirror_symmetric() {
         0.1,
         &cal,
     );
-    let opt = Options::at_step(STEP);
+    let opt = Options::at_step(E5_STEP);
     let m = MuscleParams::default();
     let a = loops::muscle_dde(
         &pend,
@@ -223,7 +223,7 @@ fn paper_muscle_gains() {
     let m = MuscleParams::default();
     let run = |mode| {
         let c = crate::stance::paper_controller(crate::stance::Actuator::Muscles, mode, 0.1, &cal);
-        muscle_loop(&pend, &m, &c, &Options::at_step(STEP)).unwrap_or_else(|e| panic!("{e}"))
+        muscle_loop(&pend, &m, &c, &Options::at_step(E5_STEP)).unwrap_or_else(|e| panic!("{e}"))
     };
     // No feedback: stable on every branch (claim 3 of docs/experiments.md).
     let none = run(ControllerMode::None);
