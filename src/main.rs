@@ -77,8 +77,16 @@ enum Cmd {
     Calibrate,
     /// Linear stability of the stance loops at the paper's gains: the rightmost characteristic
     /// roots of the loops linearized at the upright (torque generator, muscle pair per branch).
+    /// With an experiment file: its loop (Model Exchange FMUs with directional derivatives and
+    /// one delay_pid) linearized at the start of each case through the FMUs.
     Stability {
-        /// Feedback delay (s).
+        /// An experiment file to analyse through its FMUs (without: the E5 loops in process).
+        file: Option<PathBuf>,
+        /// With a file: a start value applied after each case's own, NAME=VALUE (repeatable),
+        /// e.g. pendulum.perturbation=0 to linearize the E5 files at the resting upright.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set, requires = "file")]
+        set: Vec<(String, hill_cosim::master::Value)>,
+        /// Feedback delay (s), without a file.
         #[arg(long, default_value_t = 0.1)]
         delay: f64,
         /// Chebyshev collocation intervals N.
@@ -188,6 +196,22 @@ enum Cmd {
 }
 
 /// `linear` or `constant`.
+/// NAME=VALUE with a number or true / false.
+fn parse_set(s: &str) -> Result<(String, hill_cosim::master::Value), String> {
+    let (name, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("--set {s}: give NAME=VALUE, e.g. pendulum.perturbation=0"))?;
+    let value = match v.trim() {
+        "true" => hill_cosim::master::Value::Bool(true),
+        "false" => hill_cosim::master::Value::Bool(false),
+        x => hill_cosim::master::Value::Number(
+            x.parse()
+                .map_err(|_| format!("--set {s}: {x} is neither a number nor true / false"))?,
+        ),
+    };
+    Ok((name.trim().to_string(), value))
+}
+
 fn parse_hold(s: &str) -> Result<hill_cosim::master::monolithic::Hold, String> {
     match s {
         "linear" => Ok(hill_cosim::master::monolithic::Hold::Linear),
@@ -286,7 +310,27 @@ fn main() -> Result<()> {
                 println!("wrote {}", path.display());
             }
         }
-        Cmd::Stability { delay, collocation } => {
+        Cmd::Stability {
+            file: Some(file),
+            collocation,
+            set,
+            ..
+        } => {
+            let loaded = hill_cosim::master::Loaded::from_file(&file)?;
+            let set = set.into_iter().collect();
+            let cases =
+                hill_cosim::stability::fmi_loop::analyse(loaded, fmu_dir, collocation, &set)?;
+            print!(
+                "{}",
+                hill_cosim::stability::fmi_loop::table(&file.display().to_string(), &cases)
+            );
+        }
+        Cmd::Stability {
+            file: None,
+            delay,
+            collocation,
+            ..
+        } => {
             let cal = hill_cosim::experiments::e5::calibration()?;
             let opt = hill_cosim::stability::Options {
                 collocation,

@@ -71,11 +71,47 @@ pub fn feedback(c: &DelayPidParams, derivative: Derivative) -> Result<Feedback> 
     })
 }
 
+/// What the controller measures as beta, linear in the plant's states x: beta = value x, and,
+/// for the exact derivative law, beta_dot = rate x.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Measurement {
+    pub value: DVector<f64>,
+    pub rate: Option<DVector<f64>>,
+}
+
+impl Measurement {
+    /// beta = theta, beta_dot = omega (the loops of this module: the states start with theta,
+    /// omega).
+    pub fn theta(n: usize) -> Self {
+        let unit = |k: usize| DVector::from_fn(n, |i, _| if i == k { 1.0 } else { 0.0 });
+        Self {
+            value: unit(THETA),
+            rate: Some(unit(OMEGA)),
+        }
+    }
+}
+
 /// Closes the loop: `plant` (the open-loop Jacobian of the n_p physical states) with the
-/// controller output entering through the column `input`: x' = plant x + input out, plus the
-/// integral state I' = -theta(t - delay) appended when present.
-fn close(plant: DMatrix<f64>, input: DVector<f64>, fb: &Feedback, delay: f64) -> Result<LinearDde> {
+/// controller output entering through the column `input`: x' = plant x + input out, the
+/// controller reading beta as `measure` says, plus the integral state I' = -beta(t - delay)
+/// appended when present.
+pub fn close(
+    plant: DMatrix<f64>,
+    input: DVector<f64>,
+    measure: &Measurement,
+    fb: &Feedback,
+    delay: f64,
+) -> Result<LinearDde> {
     let np = plant.nrows();
+    if plant.ncols() != np || input.len() != np || measure.value.len() != np {
+        return Err(anyhow!(
+            "the plant ({} x {}), its input ({}) and the measurement ({}) differ in size",
+            plant.nrows(),
+            plant.ncols(),
+            input.len(),
+            measure.value.len()
+        ));
+    }
     let n = np + usize::from(fb.integral.is_some());
     let mut a0 = DMatrix::<f64>::zeros(n, n);
     a0.view_mut((0, 0), (np, np)).copy_from(&plant);
@@ -87,15 +123,28 @@ fn close(plant: DMatrix<f64>, input: DVector<f64>, fb: &Feedback, delay: f64) ->
         }
     }
     let mut dde = LinearDde::new(a0);
+    // Only the non-zero entries of the measurement are written (the others stay +0).
+    let place = |row: &mut DMatrix<f64>, r: usize, of: &DVector<f64>, gain: f64| {
+        for (k, &c) in of.iter().enumerate() {
+            if c != 0.0 {
+                row[(r, k)] += gain * c;
+            }
+        }
+    };
     if fb.integral.is_some() {
         let mut ai = DMatrix::<f64>::zeros(n, n);
-        ai[(np, THETA)] = -1.0;
+        place(&mut ai, np, &measure.value, -1.0);
         dde.add_delayed(delay, ai)?;
     }
     for &(tau, g_theta, g_omega) in &fb.terms {
         let mut g = DMatrix::<f64>::zeros(1, n);
-        g[(0, THETA)] = g_theta;
-        g[(0, OMEGA)] = g_omega;
+        place(&mut g, 0, &measure.value, g_theta);
+        if g_omega != 0.0 {
+            let rate = measure.rate.as_ref().ok_or_else(|| {
+                anyhow!("the exact derivative law needs the rate of the measurement")
+            })?;
+            place(&mut g, 0, rate, g_omega);
+        }
         dde.add_delayed(tau, &b * g)?;
     }
     Ok(dde)
@@ -111,7 +160,7 @@ pub fn torque_dde(
     let mgh = p.m * p.g * p.h_cog;
     let plant = DMatrix::from_row_slice(2, 2, &[0.0, 1.0, mgh / p.j, 0.0]);
     let input = DVector::from_column_slice(&[0.0, 1.0 / p.j]);
-    close(plant, input, &fb, c.delay)
+    close(plant, input, &Measurement::theta(2), &fb, c.delay)
 }
 
 /// The upright operating point of both muscles: l_MTC = l_MTC0, v_MTC = 0, gamma = u0 and l_CE of
@@ -170,5 +219,5 @@ pub fn muscle_dde(
     let mut input = DVector::<f64>::zeros(6);
     input[3] = mp.hatze_m * c.stim_gain;
     input[5] = -mp.hatze_m * c.stim_gain;
-    close(a, input, &fb, c.delay)
+    close(a, input, &Measurement::theta(6), &fb, c.delay)
 }

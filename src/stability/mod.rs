@@ -35,7 +35,8 @@
 //!
 //! [`scan`] maps the rightmost real part over a Kp x Kd grid; [`e6maps`] does so on the E6 gain
 //! maps' own grids and counts where simulation and theory agree (`hill e6-theory`); [`report`]
-//! tabulates the paper's gains (`hill stability`).
+//! tabulates the paper's gains (`hill stability`); [`fmi_loop`] analyses the loop of an
+//! experiment file through its FMUs' directional derivatives (`hill stability <file>`).
 
 pub mod collocation;
 pub mod dde;
@@ -43,6 +44,7 @@ pub mod delay;
 pub mod e6agree;
 pub mod e6arm;
 pub mod e6maps;
+pub mod fmi_loop;
 pub mod loops;
 /// The muscle's partial derivatives, defined once in the physics ([`hill_physics::muscle::partials`]).
 pub use hill_physics::muscle::partials as muscle_lin;

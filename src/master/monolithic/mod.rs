@@ -39,15 +39,18 @@
 //! integrator; a run: [`run`] (instances, initialization, output points, sampled FMUs),
 //! [`integrate`] (the right-hand side and the integration between points), [`events`] (the
 //! event iteration and the mode changes), [`access`] (typed get / set on either kind of
-//! instance).
+//! instance); [`linearize`] linearizes the coupled ODE at the start through the FMUs'
+//! directional derivatives.
 
 mod access;
 mod describe;
 mod dopri;
 mod events;
 mod integrate;
+mod linearize;
 mod run;
 
+pub use linearize::{Linearization, Port};
 pub use run::Stats;
 
 use super::experiment::Loaded;
@@ -252,6 +255,14 @@ impl Monolithic {
             opts,
             loaded,
         })
+    }
+}
+
+impl Monolithic {
+    /// The model identifier of the FMU of `instance` (`None`: no such instance).
+    pub fn model_identifier(&self, instance: &str) -> Option<&str> {
+        let k = self.names.iter().position(|n| n == instance)?;
+        Some(self.infos[k].model_identifier.as_str())
     }
 }
 
