@@ -72,15 +72,19 @@ fn e5_torque_roots_through_fmi_equal_the_in_process_roots() {
     let mut worst = 0.0_f64;
     for c in &cases {
         let want = stability::torque_loop(&pendulum(), &c.controller, &opt).unwrap();
-        let d = distance(&c.spectrum, &want, 4);
+        // No switching surface passes the torque loop's upright: one side.
+        assert_eq!(c.spectra.len(), 1);
+        assert!(c.linearization.sides[0].signs.is_empty());
+        let got = &c.spectra[0];
+        let d = distance(got, &want, 4);
         println!(
             "{}: through FMI {} / in process {} ({d:.1e})",
             c.case,
-            c.spectrum.rightmost(),
+            got.rightmost(),
             want.rightmost()
         );
         assert!(d <= TOL, "{}: {d}", c.case);
-        assert_eq!(c.spectrum.verdict(), want.verdict(), "{}", c.case);
+        assert_eq!(got.verdict(), want.verdict(), "{}", c.case);
         assert_eq!(c.linearization.states, ["pendulum.theta", "pendulum.omega"]);
         worst = worst.max(d);
     }
@@ -88,38 +92,57 @@ fn e5_torque_roots_through_fmi_equal_the_in_process_roots() {
 }
 
 #[test]
-fn e5_muscle_roots_through_fmi_equal_one_branch_of_the_in_process_roots() {
+fn e5_muscle_roots_through_fmi_equal_the_in_process_roots_on_every_side_of_the_kink() {
     let cases = analyse(&e5_file("e5_muscles.json"), &resting()).unwrap();
     assert_eq!(cases.len(), 9);
     let opt = Options::at_step(e5::STEP);
+    let cal = e5::calibration().unwrap();
     let m = hill_physics::muscle::MuscleParams::default();
     let mut worst = 0.0_f64;
     for c in &cases {
         let ms = stability::muscle_loop(&pendulum(), &m, &c.controller, &opt).unwrap();
-        let (branch, d) = ms
-            .branches()
-            .iter()
-            .map(|(n, s)| (*n, distance(&c.spectrum, s, 4)))
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .unwrap();
-        println!(
-            "{}: through FMI {} / in process, {branch} branch, {} ({d:.1e})",
-            c.case,
-            c.spectrum.rightmost(),
-            ms.branches()
-                .iter()
-                .find(|b| b.0 == branch)
-                .unwrap()
-                .1
-                .rightmost()
-        );
-        assert!(d <= TOL, "{}: {d}", c.case);
-        // At the exact upright both muscles sit at the same point, so they take the same side.
-        assert_ne!(branch, "mixed", "{}", c.case);
+        // The switching surface through the upright: v_CE = 0 of each muscle (indicator 5).
+        assert_eq!(c.spectra.len(), 4, "{}", c.case);
+        for (side, got) in c.linearization.sides.iter().zip(&c.spectra) {
+            let names: Vec<&str> = side.signs.iter().map(|(n, _)| n.as_str()).collect();
+            assert_eq!(names, ["flexor z5", "extensor z5"], "{}", c.case);
+            // v_CE <= 0 is the concentric branch.
+            let (f, e) = (side.signs[0].1 < 0.0, side.signs[1].1 < 0.0);
+            let want = match (f, e) {
+                (true, true) => &ms.concentric,
+                (false, false) => &ms.eccentric,
+                // Flexor concentric, extensor eccentric, and its mirror image.
+                _ => &ms.mixed,
+            };
+            let d = distance(got, want, 4);
+            println!(
+                "{} {:?}: through FMI {} / in process {} ({d:.1e})",
+                c.case,
+                side.signs,
+                got.rightmost(),
+                want.rightmost()
+            );
+            assert!(d <= TOL, "{} {:?}: {d}", c.case, side.signs);
+            worst = worst.max(d);
+        }
+        // The worst side is the report's root (e5_status.csv, stability_paper_gains.md).
+        let (_, w) = c.worst();
+        let report = hill_cosim::experiments::e5_verdict::linear_of(
+            hill_cosim::stance::Actuator::Muscles,
+            &cal,
+            &c.controller,
+        )
+        .unwrap();
+        let d = (w.rightmost() - report.root).norm() / (1.0 + report.root.norm());
+        assert!(d <= TOL, "{}: {} vs {}", c.case, w.rightmost(), report.root);
+        assert_eq!(w.verdict(), ms.verdict(), "{}", c.case);
         assert_eq!(c.linearization.states.len(), 6);
-        let f = c.linearization.f.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+        let f = c
+            .linearization
+            .f
+            .iter()
+            .fold(0.0_f64, |a, x| a.max(x.abs()));
         assert!(f <= fmi_loop::EQUILIBRIUM_TOL, "{}: {f}", c.case);
-        worst = worst.max(d);
     }
     println!("muscles: largest relative distance of the first 4 roots {worst:.1e}");
 }
@@ -130,7 +153,10 @@ fn a_moving_start_and_a_file_without_one_controller_are_refused_by_name() {
     let e = analyse(&e5_file("e5_muscles.json"), &BTreeMap::new()).unwrap_err();
     let msg = format!("{e:#}");
     assert!(msg.contains("not an equilibrium"), "{msg}");
-    assert!(msg.contains("der(") && msg.contains("pendulum.perturbation=0"), "{msg}");
+    assert!(
+        msg.contains("der(") && msg.contains("pendulum.perturbation=0"),
+        "{msg}"
+    );
     // A tilted start.
     let mut tilted = resting();
     tilted.insert("pendulum.theta_start".into(), Value::Number(0.02));

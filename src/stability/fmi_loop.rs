@@ -13,14 +13,15 @@
 //! whose muscles start at their static equilibrium. The controller's derivative is its backward
 //! difference at the file's `step` ([`Derivative::BackwardDifference`]), as the FMU forms it.
 //!
-//! At the force-velocity kink of the muscle (v_CE = 0 at the upright) each muscle FMU's
-//! derivatives are taken on the branch its evaluation takes there (docs/derivatives.md), so the
-//! roots through FMI are those of one branch combination of [`super::muscle_loop`], not the worst
-//! of the three that [`super::MuscleSpectra::verdict`] reports.
+//! At the force-velocity kink of the muscle (v_CE = 0 at the upright, an event indicator of the
+//! muscle FMU) the Jacobian is one-sided: the loop is linearized on every combination of sides
+//! of the switching surfaces through the start ([`Side`]; for the muscle pair: both concentric,
+//! both eccentric and the two mixes), and, as [`super::MuscleSpectra::verdict`] does it, the
+//! worst combination decides.
 
 use super::loops::{self, Measurement};
 use super::{Derivative, Options, Spectrum};
-use crate::master::monolithic::{self, Linearization, Monolithic};
+use crate::master::monolithic::{self, Linearization, Monolithic, Side};
 use crate::master::open::open_fmus;
 use crate::master::{Loaded, Value};
 use anyhow::{anyhow, bail, Result};
@@ -41,8 +42,21 @@ pub struct CaseLoop {
     pub controller: DelayPidParams,
     /// The coupled Model Exchange FMUs at the start.
     pub linearization: Linearization,
-    /// The closed loop's roots.
-    pub spectrum: Spectrum,
+    /// The closed loop's roots on each side combination of [`Linearization::sides`].
+    pub spectra: Vec<Spectrum>,
+}
+
+impl CaseLoop {
+    /// The side combination with the rightmost root (the first of equals), and its roots.
+    pub fn worst(&self) -> (&Side, &Spectrum) {
+        let mut w = 0;
+        for (k, s) in self.spectra.iter().enumerate() {
+            if s.abscissa() > self.spectra[w].abscissa() {
+                w = k;
+            }
+        }
+        (&self.linearization.sides[w], &self.spectra[w])
+    }
 }
 
 /// Every case of the experiment file `loaded` (FMUs from `fmu_dir`), each with the start values
@@ -118,14 +132,22 @@ pub fn analyse(
             anti_windup: AntiWindup::from_code(at("anti_windup") as i32).map_err(|e| anyhow!(e))?,
             ..DelayPidParams::default()
         };
-        let spectrum = closed_loop(&lin, &ctrl, &controller, step)
-            .and_then(|dde| Spectrum::of(&dde, &opt))
+        let spectra = equilibrium(&lin)
+            .and_then(|()| {
+                lin.sides
+                    .iter()
+                    .map(|side| {
+                        closed_loop(side, &ctrl, &controller, step)
+                            .and_then(|dde| Spectrum::of(&dde, &opt))
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })
             .map_err(|e| anyhow!("case \"{case}\": {e:#}"))?;
         out.push(CaseLoop {
             case,
             controller,
             linearization: lin,
-            spectrum,
+            spectra,
         });
     }
     Ok(out)
@@ -144,14 +166,8 @@ pub fn output_slope(c: &DelayPidParams, output: &str) -> Option<f64> {
     }
 }
 
-/// The loop of `lin` closed through the controller instance `ctrl` with parameters `c`, whose
-/// derivative is the backward difference over `step`.
-pub fn closed_loop(
-    lin: &Linearization,
-    ctrl: &str,
-    c: &DelayPidParams,
-    step: f64,
-) -> Result<super::LinearDde> {
+/// Fails, naming the largest derivative, unless the start of `lin` is an equilibrium.
+pub fn equilibrium(lin: &Linearization) -> Result<()> {
     if let Some((k, f)) = lin
         .f
         .iter()
@@ -169,6 +185,17 @@ pub fn closed_loop(
             );
         }
     }
+    Ok(())
+}
+
+/// The loop of one side of a linearization closed through the controller instance `ctrl` with
+/// parameters `c`, whose derivative is the backward difference over `step`.
+pub fn closed_loop(
+    lin: &Side,
+    ctrl: &str,
+    c: &DelayPidParams,
+    step: f64,
+) -> Result<super::LinearDde> {
     let n = lin.a.nrows();
     let mut input = DVector::<f64>::zeros(n);
     for p in &lin.inputs {
@@ -216,8 +243,10 @@ pub fn closed_loop(
 pub fn table(title: &str, cases: &[CaseLoop]) -> String {
     let mut md = format!(
         "Rightmost characteristic roots (1/s) of {title} linearized at its start through the \
-         FMUs' directional derivatives (the states: {}).\n\n| case | controller | rightmost \
-         root | verdict | max abs(x') at start | next roots |\n|---|---|---|---|---|---|\n",
+         FMUs' directional derivatives (the states: {}); on a switching surface (an event \
+         indicator zero at the start) the worst side combination, given as the indicators' signs \
+         there.\n\n| case | controller | rightmost root | verdict | side | max abs(x') at start | \
+         next roots |\n|---|---|---|---|---|---|---|\n",
         cases
             .first()
             .map(|c| c.linearization.states.join(", "))
@@ -230,7 +259,7 @@ pub fn table(title: &str, cases: &[CaseLoop]) -> String {
             ControllerMode::P => format!("P {}", k.kp),
             ControllerMode::Pid => format!("PID {} / {} / {}", k.kp, k.ki, k.kd),
         };
-        let s = &c.spectrum;
+        let (side, s) = c.worst();
         let next: Vec<String> = s
             .roots
             .iter()
@@ -244,12 +273,22 @@ pub fn table(title: &str, cases: &[CaseLoop]) -> String {
             .f
             .iter()
             .fold(0.0_f64, |m, v| m.max(v.abs()));
+        let signs: Vec<String> = side
+            .signs
+            .iter()
+            .map(|(n, v)| format!("{n} {}", if *v < 0.0 { "< 0" } else { "> 0" }))
+            .collect();
         md.push_str(&format!(
-            "| {} | {ctrl}, delay {} s | {} | {} | {f:.1e} | {} |\n",
-            c.case,
+            "| {} | {ctrl}, delay {} s | {} | {} | {} | {f:.1e} | {} |\n",
+            c.case.replace('|', "\\|"),
             k.delay,
             super::report::format_root(s.rightmost()),
             s.verdict().name(),
+            if signs.is_empty() {
+                "-".to_string()
+            } else {
+                signs.join(", ")
+            },
             next.join("; ")
         ));
     }

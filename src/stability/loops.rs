@@ -123,11 +123,17 @@ pub fn close(
         }
     }
     let mut dde = LinearDde::new(a0);
-    // Only the non-zero entries of the measurement are written (the others stay +0).
+    // The entries of the measurement's non-zero columns are assigned gain * c (so the loops of
+    // this module, whose measurement is a unit row, get exactly the gains, signed zeros
+    // included, as before the measurement was a row).
     let place = |row: &mut DMatrix<f64>, r: usize, of: &DVector<f64>, gain: f64| {
         for (k, &c) in of.iter().enumerate() {
             if c != 0.0 {
-                row[(r, k)] += gain * c;
+                row[(r, k)] = if row[(r, k)] == 0.0 {
+                    gain * c
+                } else {
+                    row[(r, k)] + gain * c
+                };
             }
         }
     };
@@ -139,11 +145,14 @@ pub fn close(
     for &(tau, g_theta, g_omega) in &fb.terms {
         let mut g = DMatrix::<f64>::zeros(1, n);
         place(&mut g, 0, &measure.value, g_theta);
-        if g_omega != 0.0 {
-            let rate = measure.rate.as_ref().ok_or_else(|| {
-                anyhow!("the exact derivative law needs the rate of the measurement")
-            })?;
-            place(&mut g, 0, rate, g_omega);
+        match &measure.rate {
+            Some(rate) => place(&mut g, 0, rate, g_omega),
+            None if g_omega != 0.0 => {
+                return Err(anyhow!(
+                    "the exact derivative law needs the rate of the measurement"
+                ))
+            }
+            None => {}
         }
         dde.add_delayed(tau, &b * g)?;
     }

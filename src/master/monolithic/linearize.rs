@@ -11,7 +11,14 @@
 //! every input set as a right-hand side sets them. The coupled Jacobian is their chain rule
 //! along the connections, in the right-hand side's evaluation order (an output after the
 //! connections into the inputs it depends on; the monolithic mode refuses algebraic loops), so
-//! it is exact to the FMUs' own partials: no finite difference anywhere.
+//! it is exact to the FMUs' own partials.
+//!
+//! A point on a switching surface (an event indicator within [`KINK_TOL`] of zero: the muscle's
+//! force-velocity kink v_CE = 0 at the upright) has a one-sided Jacobian per side. Each such
+//! indicator's side is chosen by moving its FMU's states along the indicator's gradient (its
+//! central difference over the FMU's states: a direction only) until the indicator is
+//! +-[`SIDE_SHIFT`] (in its units), and the Jacobian is taken there, once per combination of
+//! sides ([`Side`]).
 
 use super::access::{fail_to_anyhow, get_var, me_err, Inst};
 use super::run::Run;
@@ -33,9 +40,34 @@ pub struct Port {
     pub gain: DVector<f64>,
 }
 
-/// The coupled Model Exchange FMUs linearized at a point: x' = f(x, w) ~ f0 + a (x - x0) +
-/// sum over `inputs` of gain (w - w0), with w the sampled FMUs' outputs, and the sampled FMUs'
-/// inputs y ~ y0 + gain^T (x - x0) (`outputs`).
+/// An event indicator within [`KINK_TOL`] of zero at the point counts as a switching surface
+/// through it (units of the indicator: m/s for the muscle's v_CE).
+pub const KINK_TOL: f64 = 1e-10;
+
+/// How far off a switching surface a side's Jacobian is taken: the indicator's value there is
+/// +-this (the E5 muscle loops: the roots within 1e-9 relative of the one-sided ones).
+pub const SIDE_SHIFT: f64 = 1e-11;
+
+/// At most this many switching surfaces through the point (2^n side combinations).
+pub const MAX_KINKS: usize = 4;
+
+/// The coupled Model Exchange FMUs linearized at a point on one side of its switching
+/// surfaces: x' = f(x, w) ~ f0 + a (x - x0) + sum over `inputs` of gain (w - w0), with w the
+/// sampled FMUs' outputs, and the sampled FMUs' inputs y ~ y0 + gain^T (x - x0) (`outputs`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Side {
+    /// Per switching surface through the point (`instance z<k>`, k the 1-based indicator
+    /// number), the sign of the indicator on this side; empty when none passes the point.
+    pub signs: Vec<(String, f64)>,
+    /// d x' / d x (n_x x n_x).
+    pub a: DMatrix<f64>,
+    /// The connections from the sampled FMUs into the ODE.
+    pub inputs: Vec<Port>,
+    /// The connections from the ODE into the sampled FMUs.
+    pub outputs: Vec<Port>,
+}
+
+/// The linearization of the coupled Model Exchange FMUs at a point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Linearization {
     /// The time of the point (the experiment's start).
@@ -45,14 +77,19 @@ pub struct Linearization {
     /// The states x0 at the point, and the derivatives f0 there (zero at an equilibrium).
     pub x: Vec<f64>,
     pub f: Vec<f64>,
-    /// d x' / d x (n_x x n_x).
-    pub a: DMatrix<f64>,
-    /// The connections from the sampled FMUs into the ODE.
-    pub inputs: Vec<Port>,
-    /// The connections from the ODE into the sampled FMUs.
-    pub outputs: Vec<Port>,
+    /// One per combination of sides of the switching surfaces through the point (one when none
+    /// passes it).
+    pub sides: Vec<Side>,
     /// The values of the variables asked for (`instance.variable`), at the point.
     pub values: BTreeMap<String, f64>,
+}
+
+/// A switching surface through the point: its name, the indicator's value at the point and the
+/// state shift that changes it by 1 (to first order).
+struct Kink {
+    name: String,
+    z0: f64,
+    direction: Vec<f64>,
 }
 
 /// One Model Exchange FMU's partial derivatives at the point: rows (its derivatives, then the
@@ -115,6 +152,117 @@ impl Run<'_> {
         self.states(t, &mut x)?;
         let mut f = vec![0.0; m.n_x];
         self.rhs(t, &x, &mut f, true).map_err(fail_to_anyhow)?;
+        let mut values = BTreeMap::new();
+        for name in read {
+            values.insert(name.clone(), self.read(name, t)?);
+        }
+        let kinks = self.kinks(t, &x)?;
+        if kinks.len() > MAX_KINKS {
+            bail!(
+                "{} event indicators are zero at the start (at most {MAX_KINKS} switching \
+                 surfaces through the point are linearized side by side)",
+                kinks.len()
+            );
+        }
+        let mut sides = Vec::new();
+        for combo in 0..1usize << kinks.len() {
+            let mut xs = x.clone();
+            let mut signs = Vec::new();
+            for (b, kink) in kinks.iter().enumerate() {
+                let sign = if combo >> b & 1 == 0 { -1.0 } else { 1.0 };
+                let dz = sign * SIDE_SHIFT - kink.z0;
+                for (xi, d) in xs.iter_mut().zip(&kink.direction) {
+                    *xi += dz * d;
+                }
+                signs.push((kink.name.clone(), sign));
+            }
+            let (a, inputs, outputs) = self.jacobian_at(t, &xs)?;
+            sides.push(Side {
+                signs,
+                a,
+                inputs,
+                outputs,
+            });
+        }
+        let mut states = Vec::new();
+        for (k, kind) in m.kinds.iter().enumerate() {
+            if let Kind::Me { desc, .. } = kind {
+                for (s, _) in &desc.states {
+                    states.push(format!("{}.{s}", m.names[k]));
+                }
+            }
+        }
+        Ok(Linearization {
+            t,
+            states,
+            x,
+            f,
+            sides,
+            values,
+        })
+    }
+
+    /// The event indicators at (t, x).
+    fn indicators_at(&mut self, t: f64, x: &[f64]) -> Result<Vec<f64>> {
+        let mut f = vec![0.0; x.len()];
+        self.rhs(t, x, &mut f, true).map_err(fail_to_anyhow)?;
+        Ok(self.z_new.clone())
+    }
+
+    /// The switching surfaces through (t, x): the indicators within [`KINK_TOL`] of zero, each
+    /// with its value and the state shift (over its FMU's states) that moves it by 1.
+    fn kinks(&mut self, t: f64, x: &[f64]) -> Result<Vec<Kink>> {
+        let m = self.m;
+        let z0 = self.indicators_at(t, x)?;
+        let mut kinks = Vec::new();
+        let mut at = 0;
+        for (k, kind) in m.kinds.iter().enumerate() {
+            let Kind::Me { desc, offset, .. } = kind else {
+                continue;
+            };
+            for i in 0..desc.n_indicators {
+                if z0[at + i].abs() > KINK_TOL {
+                    continue;
+                }
+                // The indicator's gradient over the FMU's own states (central differences).
+                let mut g = vec![0.0; x.len()];
+                for s in *offset..*offset + desc.n_states {
+                    let h = 1e-6 * x[s].abs().max(1e-3);
+                    let mut xp = x.to_vec();
+                    xp[s] += h;
+                    let zp = self.indicators_at(t, &xp)?[at + i];
+                    xp[s] -= 2.0 * h;
+                    let zm = self.indicators_at(t, &xp)?[at + i];
+                    g[s] = (zp - zm) / (2.0 * h);
+                }
+                let g2: f64 = g.iter().map(|v| v * v).sum();
+                if !(g2 > 0.0 && g2.is_finite()) {
+                    bail!(
+                        "{}: event indicator {} is zero at the start and does not move with \
+                         the FMU's states",
+                        m.names[k],
+                        i + 1
+                    );
+                }
+                kinks.push(Kink {
+                    name: format!("{} z{}", m.names[k], i + 1),
+                    z0: z0[at + i],
+                    direction: g.iter().map(|v| v / g2).collect(),
+                });
+            }
+            at += desc.n_indicators;
+        }
+        // Back to the point.
+        self.indicators_at(t, x)?;
+        Ok(kinks)
+    }
+
+    /// The Jacobian, input columns and output rows with the FMUs at (t, x).
+    #[allow(clippy::type_complexity)]
+    fn jacobian_at(&mut self, t: f64, x: &[f64]) -> Result<(DMatrix<f64>, Vec<Port>, Vec<Port>)> {
+        let m = self.m;
+        let mut f = vec![0.0; m.n_x];
+        self.rhs(t, x, &mut f, true).map_err(fail_to_anyhow)?;
         let mut locals: Vec<Option<Local>> = Vec::new();
         for k in 0..m.kinds.len() {
             locals.push(self.local(k, t)?);
@@ -218,28 +366,7 @@ impl Run<'_> {
                 gain,
             })
             .collect();
-        let mut values = BTreeMap::new();
-        for name in read {
-            values.insert(name.clone(), self.read(name, t)?);
-        }
-        let mut states = Vec::new();
-        for (k, kind) in m.kinds.iter().enumerate() {
-            if let Kind::Me { desc, .. } = kind {
-                for (s, _) in &desc.states {
-                    states.push(format!("{}.{s}", m.names[k]));
-                }
-            }
-        }
-        Ok(Linearization {
-            t,
-            states,
-            x,
-            f,
-            a,
-            inputs,
-            outputs,
-            values,
-        })
+        Ok((a, inputs, outputs))
     }
 
     /// The partial derivatives of Model Exchange instance `k` at the point set (`None` for a

@@ -50,7 +50,7 @@ mod integrate;
 mod linearize;
 mod run;
 
-pub use linearize::{Linearization, Port};
+pub use linearize::{Linearization, Port, Side};
 pub use run::Stats;
 
 use super::experiment::Loaded;
