@@ -28,6 +28,9 @@ of its "sweep", in the order of the Rust master's `Prepared::points`) is one co-
   with them: their toppled and failed lines are kept, the other points run again);
   `--retry-failed` recomputes the failed ones. A copy of the experiment file is kept as
   `<out>.experiment.json`, and resuming with a changed file is refused.
+- Ctrl-C stops the sweep: the cluster is closed, and the process ends within SHUTDOWN_GRACE
+  (30 s) even when a worker does not close (one blocked in a point); the lines written stay (each
+  is flushed when written) and a rerun resumes. Exit code 130.
 - Test hook: with HILL_SWEEP_GATE=<path> in the environment, the fmpy engine waits before each
   point whose index is at least HILL_SWEEP_GATE_FROM until the file <path> exists, and marks
   that it waits by creating <path>.waiting (the interrupt test of tests/python/test_e6_sweep.py
@@ -41,9 +44,11 @@ import json
 import math
 import os
 import pathlib
+import signal
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -433,6 +438,19 @@ def parse_ranges(s: str) -> list[int]:
     return out
 
 
+SHUTDOWN_GRACE = 30.0  # s: after Ctrl-C the cluster gets this long to close before the process exits
+
+
+def _interrupted(signum, frame):
+    """Ctrl-C: stop the sweep (KeyboardInterrupt: run_sweep closes its cluster) and make sure the
+    process ends even when a worker does not close, e.g. one blocked in a point: each line of the
+    results file was flushed when written, so exiting loses nothing."""
+    timer = threading.Timer(SHUTDOWN_GRACE, lambda: os._exit(130))
+    timer.daemon = True
+    timer.start()
+    raise KeyboardInterrupt
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description="Run an experiment file's sweep points on Dask (see the module doc).")
     ap.add_argument("file")
@@ -446,12 +464,16 @@ def main(argv=None):
     ap.add_argument("--retry-failed", action="store_true")
     ap.add_argument("--fmu-dir")
     a = ap.parse_args(argv)
+    signal.signal(signal.SIGINT, _interrupted)
     try:
         s = run_sweep(a.file, a.out, a.scheduler, a.workers, a.engine, a.chunk, a.metric,
                       parse_ranges(a.points) if a.points else None, a.retry_failed, a.fmu_dir)
     except cosim.CosimError as e:
         print(f"error: {e}", file=sys.stderr)
         return 1
+    except KeyboardInterrupt:
+        print("interrupted: the points written so far stay in the results file; a rerun resumes", file=sys.stderr)
+        return 130
     print(f"{s['file']}: {s['total']} points, {s['skipped']} skipped (already done), {s['computed']} computed "
           f"({s['failed']} failed) on {s['workers']} Dask workers ({s['engine']}) in {s['seconds']:.2f} s")
     return 0
