@@ -23,7 +23,7 @@
 use super::access::{fail_to_anyhow, get_var, me_err, Inst};
 use super::run::Run;
 use super::{Kind, Monolithic};
-use crate::master::experiment::{split, Value};
+use crate::master::experiment::Value;
 use anyhow::{anyhow, bail, Result};
 use fmi::fmi2::instance::Common;
 use nalgebra::{DMatrix, DVector};
@@ -420,18 +420,7 @@ impl Run<'_> {
 
     /// The value of `instance.variable` at the point.
     fn read(&mut self, name: &str, t: f64) -> Result<f64> {
-        let m = self.m;
-        let (i, v) = split(name).ok_or_else(|| anyhow!("bad reference {name}"))?;
-        let k = m
-            .names
-            .iter()
-            .position(|n| n == i)
-            .ok_or_else(|| anyhow!("unknown instance {i} in {name}"))?;
-        let info = m.infos[k]
-            .vars
-            .get(v)
-            .ok_or_else(|| anyhow!("instance \"{i}\" has no variable {v}"))?
-            .clone();
+        let (k, info) = self.var(name)?;
         get_var(&mut self.insts[k], &info).map_err(|e| anyhow!("getting {name} at t = {t}: {e}"))
     }
 }

@@ -4,7 +4,7 @@
 //! between the points [`super::integrate`].
 
 use super::super::experiment::{split, Algorithm, Value};
-use super::super::fmu::VarType;
+use super::super::fmu::{VarInfo, VarType};
 use super::super::sim::{Rows, RunResult};
 use super::super::slave::{FmiError, StepEnd};
 use super::access::{fail_to_anyhow, get_var, me_err, set_var, Inst};
@@ -164,8 +164,8 @@ impl<'a> Run<'a> {
         Ok(r)
     }
 
-    /// Set `instance.variable` = `v` (a start value).
-    pub(super) fn apply(&mut self, r: &str, v: &Value) -> Result<()> {
+    /// The instance and the variable of the reference `instance.variable`.
+    pub(super) fn var(&self, r: &str) -> Result<(usize, VarInfo)> {
         let (i, var) = split(r).ok_or_else(|| anyhow!("bad reference {r}"))?;
         let k = self
             .m
@@ -178,6 +178,12 @@ impl<'a> Run<'a> {
             .get(var)
             .ok_or_else(|| anyhow!("no variable {r}"))?
             .clone();
+        Ok((k, info))
+    }
+
+    /// Set `instance.variable` = `v` (a start value).
+    pub(super) fn apply(&mut self, r: &str, v: &Value) -> Result<()> {
+        let (k, info) = self.var(r)?;
         let x = match (info.ty, v) {
             (VarType::Real | VarType::Integer, Value::Number(x)) => *x,
             (VarType::Boolean, Value::Bool(b)) => f64::from(u8::from(*b)),
