@@ -171,3 +171,38 @@ fn a_moving_start_and_a_file_without_one_controller_are_refused_by_name() {
     .unwrap_err();
     assert!(format!("{e:#}").contains("exactly one delay_pid"), "{e:#}");
 }
+
+#[test]
+fn the_command_prints_the_worst_side_and_refuses_a_moving_start() {
+    let hill = |args: &[&str]| {
+        std::process::Command::new(env!("CARGO_BIN_EXE_hill"))
+            .env("RUST_BACKTRACE", "0")
+            .arg("--fmu-dir")
+            .arg(fmu_dir())
+            .arg("stability")
+            .arg(e5_file("e5_muscles.json"))
+            .args(args)
+            .output()
+            .unwrap()
+    };
+    let ok = hill(&["--set", "pendulum.perturbation=0"]);
+    let text = String::from_utf8_lossy(&ok.stdout);
+    assert!(ok.status.success(), "{text}");
+    // The P rows: the report's root 0.22388 +- 3.30215i, on the concentric side of both muscles.
+    let p_rows: Vec<&str> = text.lines().filter(|l| l.starts_with("| P \\|")).collect();
+    assert_eq!(p_rows.len(), 3, "{text}");
+    for row in p_rows {
+        assert!(row.contains("0.22388 ± 3.30215i | unstable"), "{row}");
+        assert!(row.contains("flexor z5 < 0, extensor z5 < 0"), "{row}");
+    }
+    let moving = hill(&[]);
+    let err = String::from_utf8_lossy(&moving.stderr);
+    assert!(!moving.status.success());
+    assert!(
+        err.contains("not an equilibrium") && err.contains("none | ramp"),
+        "{err}"
+    );
+    let bad = hill(&["--set", "pendulum.perturbation"]);
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("NAME=VALUE"));
+}
