@@ -386,7 +386,9 @@ def claims_4_5(out, gains, plt):
         if plane == "PD":
             row0 = [x for x in kps if all(better(idx[(plane, p, x, 0.0)]["muscles"], idx[(plane, p, x, 0.0)]["torque"])
                                           for _, p in PERTS if (plane, p, x, 0.0) in idx and len(idx[(plane, p, x, 0.0)]) == 2)]
-            md.append(f"**Claim 4** (P: the muscles do better than the torque generator for all three perturbations): on the "
+            md.append(f"**Claim 4** (P: the muscles do better than the torque generator for all three perturbations), strictly "
+                      f"(a growing or toppled loop is never better; the report's paper-sense verdict compares the time "
+                      f"upright first): on the "
                       f"P line (Kd = 0, Ki = 0) it holds for torque-equivalent Kp in {ranges(row0, kps)} N m/rad "
                       f"(paper: 500, i.e. muscle Kp = 1: {'holds' if 500.0 in row0 else 'does not hold'}). Over the whole PD "
                       f"plane the muscles do better in {100 * frac_m:.0f} % of the cells, the torque generator in {100 * frac_t:.0f} % "
@@ -397,7 +399,7 @@ def claims_4_5(out, gains, plt):
             dm = [idx.get((plane, p, 500.0, 150.0), {}) for _, p in PERTS]
             paper_t = all(len(x) == 2 for x in d) and all(
                 better(x["torque"], y["muscles"]) for x, y in zip(d, dm) if "torque" in x and "muscles" in y)
-            md.append(f"**Claim 5** (PID: the torque generator does better), at equal torque-equivalent Kp and Kd with "
+            md.append(f"**Claim 5** (PID: the torque generator does better), strictly as claim 4, at equal torque-equivalent Kp and Kd with "
                       f"each actuator's paper Ki (torque 50, muscle 0.3 = 150 torque-equivalent): the torque generator "
                       f"does better for all three perturbations in {100 * frac_t:.0f} % of the cells (within {bbox(0)}), "
                       f"the muscles in {100 * frac_m:.0f} %. At the paper's gains (torque 500/50/500 against muscle 1/0.3/0.3): "

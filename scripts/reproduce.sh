@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The main job: build and package the FMUs, run E6, the stability maps (60 s per point:
-# with 20 s points they took 6.5 min on 2 free cores, so expect about 20 min; resumable: a rerun
+# measured: 17.6 min on 2 free cores for the 24,897 points; resumable: a rerun
 # only computes missing points) and their linear stability chart
 # (`hill e6-theory`), then reproduce the paper's experiments E1-E5 into results/ (report.md last,
 # with the E6 agreement counts), then draw the E6 maps. HILL_SKIP_E6=1 runs E1-E5 only.
