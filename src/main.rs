@@ -284,7 +284,7 @@ fn main() -> Result<()> {
             require_fmu_dir(fmu_dir)?;
             let pb = progress_bar(24);
             let (md, ..) =
-                hill_cosim::experiments::e5_run::run(Path::new("."), fmu_dir, &out, &|m| {
+                hill_cosim::experiments::e5::study::run(Path::new("."), fmu_dir, &out, &|m| {
                     pb.set_message(m.to_string());
                     pb.inc(1);
                 })?;

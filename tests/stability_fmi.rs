@@ -127,7 +127,7 @@ fn e5_muscle_roots_through_fmi_equal_the_in_process_roots_on_every_side_of_the_k
         }
         // The worst side is the report's root (e5_status.csv, stability_paper_gains.md).
         let (_, w) = c.worst();
-        let report = hill_cosim::experiments::e5_verdict::linear_of(
+        let report = hill_cosim::experiments::e5::verdict::linear_of(
             hill_cosim::stance::Actuator::Muscles,
             &cal,
             &c.controller,

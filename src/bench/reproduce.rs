@@ -58,35 +58,16 @@ pub(super) fn reproduce(ctx: &Ctx, md: &mut String, targets: &mut Vec<Target>) -
         );
         // In-process breakdown (the same functions `reproduce` calls, one after the other).
         let out = dir.join("stages");
+        // The main job's list, as `hill reproduce` runs it (each experiment after those whose
+        // results it reads).
         let mut stages: Vec<(&str, Duration, Duration)> = Vec::new();
-        let mut stage = |name: &'static str, f: &mut dyn FnMut() -> Result<()>| -> Result<()> {
+        let no_progress = |_: &str| {};
+        let mut job = crate::experiments::registry::Job::new(root, fmu_dir, &out, &no_progress);
+        for e in crate::experiments::registry::MAIN_JOB {
             let (t, c) = (Instant::now(), process_cpu());
-            f()?;
-            stages.push((name, t.elapsed(), process_cpu().saturating_sub(c)));
-            Ok(())
-        };
-        stage("E1 Table 1", &mut || {
-            crate::experiments::e1::run(&out).map(|_| ())
-        })?;
-        stage("E2 isometric (10 rig trials)", &mut || {
-            crate::experiments::e2::run(&out).map(|_| ())
-        })?;
-        stage(
-            "E3 quick releases (6 x 190 rig trials, fits, figure)",
-            &mut || crate::experiments::e3::report::run(&out).map(|_| ()),
-        )?;
-        stage("E4 (60 CE co-simulations)", &mut || {
-            crate::experiments::e4::run(
-                &root.join("experiments/e4_fv_six_muscles.json"),
-                fmu_dir,
-                &out,
-            )
-            .map(|_| ())
-        })?;
-        stage(
-            "E5 (18 co-simulations, 18 references, 72 in-process runs, calibration, figure)",
-            &mut || crate::experiments::e5_run::run(root, fmu_dir, &out, &|_| {}).map(|_| ()),
-        )?;
+            e.run(&mut job)?;
+            stages.push((e.name(), t.elapsed(), process_cpu().saturating_sub(c)));
+        }
         let _ = writeln!(
             md,
             "In-process breakdown (one run, {} threads; CPU of all threads):\n",

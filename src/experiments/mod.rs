@@ -6,16 +6,9 @@ pub mod e2;
 pub mod e3;
 pub mod e4;
 pub mod e5;
-pub mod e5_calgrid;
-pub mod e5_delay;
-pub mod e5_fig4;
-pub mod e5_mono;
-pub mod e5_run;
-pub mod e5_search;
-pub mod e5_sensitivity;
-pub mod e5_verdict;
 pub mod figures;
 pub mod muscle_curves;
+pub mod registry;
 pub mod report;
 pub mod report_text;
 

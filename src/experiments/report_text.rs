@@ -3,9 +3,9 @@
 //! the wrapping of prose lines.
 
 use super::claims::{Delay, GainSearch, Study, Verdict, Verdicts, FIG_HORIZON, LONG_HORIZON};
+use super::e5::calgrid::{shares, Member, K_LEVELS, R_FAMILY, U0_ADMISSIBLE};
+use super::e5::delay::critical_text;
 use super::e5::Claims;
-use super::e5_calgrid::{shares, Member, K_LEVELS, R_FAMILY, U0_ADMISSIBLE};
-use super::e5_delay::critical_text;
 use crate::stance::{Calibration, K_E5, K_MEASURED, R_ANATOMY};
 use anyhow::Result;
 use std::fmt::Write;
@@ -25,7 +25,7 @@ pub struct Facts<'a> {
     pub delay: Delay,
     pub search: GainSearch,
     pub members: &'a [Member],
-    pub unreachable: &'a [super::e5_calgrid::Unreachable],
+    pub unreachable: &'a [super::e5::calgrid::Unreachable],
     pub claims20: Claims,
 }
 
@@ -361,7 +361,7 @@ pub fn calibrations(f: &Facts, table: &str) -> String {
         "## The claims over the calibrations and both gain mappings\n\n\
          Moment arm r x intrinsic stiffness K (u0 bisected so that the static joint stiffness (S2) \
          is K, the CE in the upright at the first of x0 = 0, -0.1, -0.2, -0.3 that reaches it, \
-         `src/experiments/e5_calgrid.rs`), each with equal static loop gains and with the paper's \
+         `src/experiments/e5/calgrid.rs`), each with equal static loop gains and with the paper's \
          literal gains (stim_gain = 1). Muscle loops 60 s in-process (the FMUs' coupling), the \
          torque generator's runs are E5's. Not reachable with u0 <= {}: {}. Exceeded already at \
          the least u0 = {} (so not calibrated to that level, and left out): {}. Each verdict cell: \
@@ -410,88 +410,92 @@ combination of the force-velocity kink.\n\
 - Critical delays: bisected to 1e-5 s between the sweep's delays 0, 0.025, ..., 0.3 s; a value \
 at 0.3 s is censored (the loop is stable at the sweep's edge).\n\n";
 
-/// One line per file of `out` (top level; folders as one line).
+/// The files of a results folder, by name or stem, with one line each (the first key a name starts
+/// with describes it).
+pub const DESCRIBED: [(&str, &str); 36] = [
+    ("report.md", "this report"),
+    (
+        "e1_table1",
+        "E1: Table 1, R_PDE and (1 - kappa_v) D_PDE from A and B",
+    ),
+    ("e2_isometric.csv", "E2: t_isom and F_CE,max per trial"),
+    ("e2_isometric_trace.csv", "E2: the first trial's samples"),
+    ("e2_isometric.md", "E2 section"),
+    ("e3_fv_points.csv", "E3: the 190 rig F-v points"),
+    ("e3_fit.csv", "E3: the hyperbola fits"),
+    (
+        "e3_scatter_causes.csv",
+        "E3: the ablation of the rig's imperfections",
+    ),
+    ("e3_fig3a", "E3: Fig. 3a"),
+    ("e3_quick_release.md", "E3 section"),
+    ("e4_fv_six_muscles", "E4: the six muscles' quick releases"),
+    ("fig3b_fv_six_muscles", "E4: Fig. 3b"),
+    ("fig3b_normalized", "E4: the six hyperbolas normalized"),
+    (
+        "muscle_characteristics",
+        "the muscle FMU's characteristic curves",
+    ),
+    ("e5_table.csv", "E5: first 20 s per case, coupling errors"),
+    (
+        "e5_traces",
+        "E5: beta of co-simulation and reference per case (20 s)",
+    ),
+    (
+        "e5_status.csv",
+        "E5: linear verdict and 60 s status per case",
+    ),
+    ("e5_fig4.md", "E5 section"),
+    (
+        "fig4_beta_grid",
+        "E5: Fig. 4, beta and alpha in the paper's 3 x 3 grid",
+    ),
+    (
+        "fig4_torque_stim",
+        "E5: joint torque and stimulations of the Fig. 4 runs",
+    ),
+    (
+        "fig4_1hz_zoom",
+        "E5: the 1 Hz runs over their first and last 5 s",
+    ),
+    (
+        "e5_calibration_grid.csv",
+        "E5: the claims per calibration and mapping",
+    ),
+    ("e5_claim5_search.csv", "E5: claim 5's PID gain plane"),
+    (
+        "e5_sensitivity.csv",
+        "E5: the claims per muscle parameter change",
+    ),
+    ("fig_sensitivity", "E5: tornado of the critical delays"),
+    (
+        "e5_delay_sweep.csv",
+        "E5: stable gain shares over the delay",
+    ),
+    (
+        "e5_delay_critical.csv",
+        "E5: critical delays (censored at 0.3 s)",
+    ),
+    ("fig5_delay_sweep", "E5: the delay sweep"),
+    ("e5_monolithic", "E5: the FMUs' monolithic runs"),
+    (
+        "stability_paper_gains.md",
+        "the linear verdicts at the paper's gains",
+    ),
+    ("e6", "E6: stability maps (scripts/e6.py)"),
+    ("fmpy", "the fmpy reproduction (scripts/reproduce_fmpy.py)"),
+    (
+        "e5_robustness.csv",
+        "stale: the former 20 s robustness study",
+    ),
+    ("e4_", "E4"),
+    ("e5_", "E5"),
+    ("fig", "a figure"),
+];
+
+/// The index of the files in `out` ([`DESCRIBED`]): one line per file (top level; folders as one
+/// line).
 pub fn index(out: &Path) -> Result<String> {
-    const DESCRIBED: [(&str, &str); 36] = [
-        ("report.md", "this report"),
-        (
-            "e1_table1",
-            "E1: Table 1, R_PDE and (1 - kappa_v) D_PDE from A and B",
-        ),
-        ("e2_isometric.csv", "E2: t_isom and F_CE,max per trial"),
-        ("e2_isometric_trace.csv", "E2: the first trial's samples"),
-        ("e2_isometric.md", "E2 section"),
-        ("e3_fv_points.csv", "E3: the 190 rig F-v points"),
-        ("e3_fit.csv", "E3: the hyperbola fits"),
-        (
-            "e3_scatter_causes.csv",
-            "E3: the ablation of the rig's imperfections",
-        ),
-        ("e3_fig3a", "E3: Fig. 3a"),
-        ("e3_quick_release.md", "E3 section"),
-        ("e4_fv_six_muscles", "E4: the six muscles' quick releases"),
-        ("fig3b_fv_six_muscles", "E4: Fig. 3b"),
-        ("fig3b_normalized", "E4: the six hyperbolas normalized"),
-        (
-            "muscle_characteristics",
-            "the muscle FMU's characteristic curves",
-        ),
-        ("e5_table.csv", "E5: first 20 s per case, coupling errors"),
-        (
-            "e5_traces",
-            "E5: beta of co-simulation and reference per case (20 s)",
-        ),
-        (
-            "e5_status.csv",
-            "E5: linear verdict and 60 s status per case",
-        ),
-        ("e5_fig4.md", "E5 section"),
-        (
-            "fig4_beta_grid",
-            "E5: Fig. 4, beta and alpha in the paper's 3 x 3 grid",
-        ),
-        (
-            "fig4_torque_stim",
-            "E5: joint torque and stimulations of the Fig. 4 runs",
-        ),
-        (
-            "fig4_1hz_zoom",
-            "E5: the 1 Hz runs over their first and last 5 s",
-        ),
-        (
-            "e5_calibration_grid.csv",
-            "E5: the claims per calibration and mapping",
-        ),
-        ("e5_claim5_search.csv", "E5: claim 5's PID gain plane"),
-        (
-            "e5_sensitivity.csv",
-            "E5: the claims per muscle parameter change",
-        ),
-        ("fig_sensitivity", "E5: tornado of the critical delays"),
-        (
-            "e5_delay_sweep.csv",
-            "E5: stable gain shares over the delay",
-        ),
-        (
-            "e5_delay_critical.csv",
-            "E5: critical delays (censored at 0.3 s)",
-        ),
-        ("fig5_delay_sweep", "E5: the delay sweep"),
-        ("e5_monolithic", "E5: the FMUs' monolithic runs"),
-        (
-            "stability_paper_gains.md",
-            "the linear verdicts at the paper's gains",
-        ),
-        ("e6", "E6: stability maps (scripts/e6.py)"),
-        ("fmpy", "the fmpy reproduction (scripts/reproduce_fmpy.py)"),
-        (
-            "e5_robustness.csv",
-            "stale: the former 20 s robustness study",
-        ),
-        ("e4_", "E4"),
-        ("e5_", "E5"),
-        ("fig", "a figure"),
-    ];
     let mut names: Vec<String> = std::fs::read_dir(out)?
         .filter_map(|e| e.ok())
         .map(|e| {

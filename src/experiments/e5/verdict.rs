@@ -1,6 +1,6 @@
 //! The strict (stability) judgement of each E5 loop (docs/experiments.md): the linear verdict and
 //! the simulated status side by side, and the table of the 18 loops. The claims themselves are
-//! decided in one place, [`super::claims`] (strict: [`super::claims::better_strict`]).
+//! decided in one place, [`super::super::claims`] (strict: [`super::super::claims::better_strict`]).
 //!
 //! A loop (actuator, controller) with one perturbation is **stable** when both
 //! - its linearization at the upright is asymptotically stable: the rightmost characteristic root
@@ -9,7 +9,7 @@
 //! - the simulated run of [`crate::outcome::LONG_STOP`] s stands (`upright` or `swaying`,
 //!   [`crate::outcome::classify`]).
 
-use super::e5::STEP;
+use super::STEP;
 use crate::outcome::{classify_times, Measures as Classified, Status, LONG_STOP};
 use crate::output::Csv;
 use crate::stability::report::format_root;
@@ -173,17 +173,17 @@ impl Decided {
     }
 }
 
-/// The perturbation of a name of [`super::e5::PERTURBATIONS`].
+/// The perturbation of a name of [`super::PERTURBATIONS`].
 pub fn perturbation(name: &str) -> Perturbation {
-    super::e5::PERTURBATIONS
+    super::PERTURBATIONS
         .iter()
         .find(|(_, n)| *n == name)
         .map_or(Perturbation::Ramp, |(p, _)| *p)
 }
 
-/// The mode of a name of [`super::e5::MODES`].
+/// The mode of a name of [`super::MODES`].
 pub fn mode(name: &str) -> ControllerMode {
-    super::e5::MODES
+    super::MODES
         .iter()
         .find(|(_, n, _)| *n == name)
         .map_or(ControllerMode::None, |(m, _, _)| *m)
@@ -230,7 +230,7 @@ pub fn decide_with(
 }
 
 /// The status of a long co-simulation ([`crate::outcome`]).
-pub fn classify_long(long: &super::e5::Long, p: &str) -> Classified {
+pub fn classify_long(long: &super::Long, p: &str) -> Classified {
     classify_times(&long.t, &long.beta, long.toppled_at, perturbation(p))
 }
 
@@ -317,7 +317,7 @@ pub fn table(d: &Decided) -> (String, Csv) {
 /// The numbers behind claim `n` (3, 4 or 5) in one line.
 pub fn numbers(d: &Decided, n: usize) -> String {
     let line = |a: Actuator, m: &str| -> String {
-        let per: Vec<String> = super::e5::PERTURBATIONS
+        let per: Vec<String> = super::PERTURBATIONS
             .iter()
             .filter_map(|(_, p)| d.get(a, m, p).map(|c| (p, c)))
             .map(|(p, c)| {

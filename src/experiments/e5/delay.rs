@@ -9,9 +9,9 @@
 //! (against N = 24 the verdicts agree, `stability::delay` tests). Spot checks: the paper's gains
 //! at half their critical delay and 0.05 s beyond it, ramp, [`LONG_STOP`] s through the FMUs.
 
-use super::e5::experiment_path;
-use super::e5::STEP;
-use super::e5_verdict::pendulum_of;
+use super::experiment_path;
+use super::verdict::pendulum_of;
+use super::STEP;
 use crate::master::{Loaded, Prepared, Value};
 use crate::outcome::{classify_times, Status, LONG_STOP};
 use crate::output::{write_atomic, Csv};
@@ -178,7 +178,7 @@ pub fn run(
             Job::Paper(li, di) => {
                 let (a, mode, _) = LOOPS[li];
                 Ok(Done::Paper(
-                    super::e5_verdict::linear(a, mode, cal, ds[di])?.abscissa,
+                    super::verdict::linear(a, mode, cal, ds[di])?.abscissa,
                 ))
             }
         }
@@ -420,7 +420,7 @@ fn spot_checks(
             .ok_or_else(|| anyhow!("pendulum.beta not recorded"))?;
         let toppled = r.ended_early.as_ref().map(|(t, _)| *t);
         let s = classify_times(&r.times, &beta, toppled, Perturbation::Ramp);
-        let lin = super::e5_verdict::linear(a, mode, cal, d)?.stable();
+        let lin = super::verdict::linear(a, mode, cal, d)?.stable();
         Ok((lin, s.status, s.toppled_at))
     });
     let mut md = String::new();

@@ -7,7 +7,7 @@
 //! among the continuous FMUs alone; [`crate::stance::reference`] (in-process, continuous PID,
 //! exact delay) also counts the controller's sampling.
 
-use super::e5::{experiment_path, CaseResult, STOP};
+use super::{experiment_path, CaseResult, STOP};
 use crate::master::monolithic::{Monolithic, Options};
 use crate::master::Loaded;
 use crate::stance::{Actuator, Trace};
@@ -18,7 +18,7 @@ use std::path::Path;
 /// The instance of the E5 files that is stepped as co-simulation (no Model Exchange).
 pub const SAMPLED: &str = "ctrl";
 
-/// The monolithic runs of the 18 cases, in the order of [`super::e5::simulate`] (torque, then
+/// The monolithic runs of the 18 cases, in the order of [`super::simulate`] (torque, then
 /// muscles; per file its cases), to [`STOP`], on all cores.
 pub fn simulate(root: &Path, fmu_dir: &Path) -> Result<Vec<Trace>> {
     const ACTUATORS: [Actuator; 2] = [Actuator::Torque, Actuator::Muscles];

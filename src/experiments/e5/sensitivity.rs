@@ -6,8 +6,8 @@
 //! The torque generator does not depend on the muscle. Outputs `e5_sensitivity.csv` and the
 //! tornado figure `fig_sensitivity` (critical delays per parameter).
 
-use super::claims::{self, Verdicts};
-use super::e5_calgrid::{muscle_sides, MuscleSide, TorqueSide};
+use super::super::claims::{self, Verdicts};
+use super::calgrid::{muscle_sides, MuscleSide, TorqueSide};
 use crate::output::{write_atomic, Csv};
 use crate::plot::{self, Layout, Plot, Style, Trace, TAB10};
 use crate::stance::{self, Calibration};

@@ -10,7 +10,7 @@
 //! - `fig4_torque_stim`: per perturbation a row of the joint torque of both actuators and a row of
 //!   the muscle pair's stimulations.
 
-use super::e5::{CaseResult, MODES, PERTURBATIONS, TILT_DEG};
+use super::{CaseResult, MODES, PERTURBATIONS, TILT_DEG};
 use crate::outcome::LONG_STOP;
 use crate::plot::{self, envelope, pale, thin, Layout, Plot, Style, Trace, COLORS};
 use crate::stance::{Actuator, Calibration};

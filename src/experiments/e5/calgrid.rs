@@ -5,18 +5,18 @@
 //!
 //! Per calibration and mapping the muscle side of the study ([`MuscleSide`]): the nine muscle loops
 //! run in-process (the FMUs' coupling, [`crate::stance::in_process`]) for
-//! [`super::claims::LONG_HORIZON`] s, their linear verdicts, and the delay part of claim 4 (the
+//! [`super::super::claims::LONG_HORIZON`] s, their linear verdicts, and the delay part of claim 4 (the
 //! critical delay of the paper's muscle P gains and the share of stable P gains at 0.1 s). The
 //! torque generator does not depend on the calibration: its side ([`TorqueSide`]) is E5's. The
-//! claims are decided by [`super::claims::decide`].
+//! claims are decided by [`super::super::claims::decide`].
 //!
 //! Admissible are the calibrations where the muscles alone are stiffer than gravity (K > m g h:
 //! what claim 3 presupposes) with a co-contraction u0 <= [`U0_ADMISSIBLE`]; the measured human
 //! stiffnesses below gravity ([`crate::stance::K_MEASURED`]) are shown apart.
 
-use super::claims::{self, Delay, Run, Study, Verdicts};
-use super::e5::{MODES, PERTURBATIONS, STEP};
-use super::e5_verdict::{linear_with, pendulum_of, Linear};
+use super::super::claims::{self, Delay, Run, Study, Verdicts};
+use super::verdict::{linear_with, pendulum_of, Linear};
+use super::{MODES, PERTURBATIONS, STEP};
 use crate::outcome::{classify_times, Measures};
 use crate::output::Csv;
 use crate::stability::delay::{controller, critical_delay, is_stable, Plant};
@@ -106,16 +106,16 @@ pub fn p_gains() -> Vec<f64> {
     (0..=20).map(|k| 0.2 * k as f64).collect()
 }
 
-/// The delays of the critical-delay search (s): [`super::e5_delay::delays`].
+/// The delays of the critical-delay search (s): [`super::delay::delays`].
 fn delays() -> Vec<f64> {
-    super::e5_delay::delays()
+    super::delay::delays()
 }
 
 /// The muscle sides of the calibrations `jobs` (calibration, muscle parameters, whether the
 /// critical delay of the PID gains is wanted), on all cores. Runs without feedback that differ
 /// only in stim_gain are run once (the output is 0, so the stimulation stays at u0).
 pub fn muscle_sides(jobs: &[(Calibration, MuscleParams, bool)]) -> Result<Vec<MuscleSide>> {
-    let opt = super::e5_delay::options();
+    let opt = super::delay::options();
     // Linear verdicts and delay parts, one job per (member, what).
     let lin_jobs: Vec<(usize, usize)> = (0..jobs.len())
         .flat_map(|j| (0..MODES.len() + 1).map(move |m| (j, m)))

@@ -5,14 +5,14 @@
 //! 125), the E6 gain ranges at every 5th value; the torque generator with the paper's Ki = 50, the
 //! muscle pair with Kp / 500, Kd / 500 (the equal static loop gains of the calibration: muscle gain
 //! x 500 = torque-equivalent gain) and the paper's Ki = 0.3. Each cell runs in-process for
-//! [`super::claims::LONG_HORIZON`] s under the three perturbations: the torque generator in every
+//! [`super::super::claims::LONG_HORIZON`] s under the three perturbations: the torque generator in every
 //! cell, the muscle pair where the torque generator stands under all three (`upright` or
 //! `swaying` at 60 s; a cell where the torque generator topples or grows cannot have both
 //! standing, so the muscle-only cells are not counted).
-//! [`super::claims::GainSearch`] counts the classes.
+//! [`super::super::claims::GainSearch`] counts the classes.
 
-use super::claims::{Cell, GainSearch, Run};
-use super::e5::{PERTURBATIONS, STEP};
+use super::super::claims::{Cell, GainSearch, Run};
+use super::{PERTURBATIONS, STEP};
 use crate::outcome::Status;
 use crate::output::Csv;
 use crate::stance::{self, Actuator, Calibration};
@@ -51,11 +51,10 @@ fn setup(a: Actuator, cal: &Calibration, kp: f64, kd: f64, p: usize) -> stance::
 }
 
 fn run(s: &stance::Setup, p: usize) -> Result<(Run, Status)> {
-    let tr = stance::in_process(s, super::claims::LONG_HORIZON, STEP, true)?;
+    let tr = stance::in_process(s, super::super::claims::LONG_HORIZON, STEP, true)?;
     // The search uses the status (stands or not) and the peak sway; the linear verdict is not
     // part of it.
-    let (r, m) =
-        super::e5_calgrid::run_of(&tr.t, &tr.beta, tr.toppled_at, PERTURBATIONS[p].0, false);
+    let (r, m) = super::calgrid::run_of(&tr.t, &tr.beta, tr.toppled_at, PERTURBATIONS[p].0, false);
     Ok((r, m.status))
 }
 
@@ -146,7 +145,7 @@ pub fn write(g: &GainSearch, cells: &[Searched]) -> (String, Csv) {
     let (kps, kds) = plane();
     let _ = writeln!(
         md,
-        "Claim 5, the gain plane searched (`src/experiments/e5_search.rs`, `e5_claim5_search.csv`): \
+        "Claim 5, the gain plane searched (`src/experiments/e5/search.rs`, `e5_claim5_search.csv`): \
          PID with the paper's Ki (torque 50, muscles 0.3), torque-equivalent Kp {}-{} N m/rad x Kd \
          {}-{} N m s/rad ({} x {} cells; muscle gains = torque-equivalent / 500), 60 s in-process \
          under the three perturbations. \"Both stand\": both runs end `upright` or `swaying` (neither \

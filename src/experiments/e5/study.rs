@@ -1,8 +1,8 @@
 //! The E5 study as `hill e5` and the report run it ([`run`]): the cases of [`super::e5`]
-//! co-simulated, the monolithic runs of [`super::e5_mono`], the verdicts by stability of
-//! [`super::e5_verdict`], Fig. 4 ([`super::e5_fig4`]), and E5's files and report section.
+//! co-simulated, the monolithic runs of [`super::mono`], the verdicts by stability of
+//! [`super::verdict`], Fig. 4 ([`super::fig4`]), and E5's files and report section.
 
-use super::e5::*;
+use super::*;
 use crate::output::{write_atomic, Csv};
 use crate::stance::{self, Actuator, Calibration, Trace};
 use anyhow::{anyhow, Result};
@@ -11,13 +11,13 @@ use std::fmt::Write;
 use std::path::Path;
 
 /// What [`run`] returns: the Markdown, the calibration, the 20 s verdicts on claims 3-5, the
-/// verdicts by stability ([`super::e5_verdict`]), the report's section on the two references of
-/// the coupling error ([`super::e5_mono::section`]), the 18 cases and the appendix on the 20 s rule.
+/// verdicts by stability ([`super::verdict`]), the report's section on the two references of
+/// the coupling error ([`super::mono::section`]), the 18 cases and the appendix on the 20 s rule.
 pub type Outcome = (
     String,
     Calibration,
     Claims,
-    super::e5_verdict::Decided,
+    super::verdict::Decided,
     String,
     Vec<CaseResult>,
     String,
@@ -32,7 +32,7 @@ pub fn run(
 ) -> Result<Outcome> {
     let cal = calibration()?;
     let results = simulate(root, fmu_dir, &cal, progress)?;
-    let monos = super::e5_mono::simulate(root, fmu_dir)?;
+    let monos = super::mono::simulate(root, fmu_dir)?;
     if monos.len() != results.len() {
         return Err(anyhow!(
             "{} monolithic runs for {} cases",
@@ -96,7 +96,7 @@ pub fn run(
     let mut worst_pct: f64 = 0.0;
     for (r, mono) in results.iter().zip(&monos) {
         let ce = r.coupling_error();
-        let cm = super::e5_mono::coupling_error(&r.cosim, mono);
+        let cm = super::mono::coupling_error(&r.cosim, mono);
         let pm = 100.0 * cm / mono.peak_abs().max(1e-300);
         let pct = 100.0 * ce / r.reference.peak_abs().max(1e-300);
         worst_pct = worst_pct.max(pct);
@@ -209,20 +209,20 @@ pub fn run(
     let runs: Vec<_> = results
         .iter()
         .map(|r| {
-            let sim = super::e5_verdict::classify_long(&r.long, r.perturbation);
+            let sim = super::verdict::classify_long(&r.long, r.perturbation);
             (r.actuator, r.mode, r.perturbation, Some(sim))
         })
         .collect();
-    let decided = super::e5_verdict::decide(&cal, 0.1, &runs)?;
-    let (table, scsv) = super::e5_verdict::table(&decided);
+    let decided = super::verdict::decide(&cal, 0.1, &runs)?;
+    let (table, scsv) = super::verdict::table(&decided);
     write_atomic(out, "e5_status.csv", &scsv.into_bytes())?;
     let _ = writeln!(
         md,
         "\n### The 18 loops: linear verdict and {} s status\n\nStrict criterion: {}. The simulated status is `upright`, `swaying`, `growing`, `toppled` or `failed` (`src/outcome.rs`): growing when the residual beta(t) - beta(t - T) (T = 1 s for the ramp and 1 Hz, 10 s for 0.1 Hz: the part of the response that does not repeat with the forcing) grows by more than 5 % from the window before the last 10 s to the last 10 s, else upright when the peak |beta| of the last 10 s is within 5 deg of the foot, swaying beyond. The torque generator without feedback is simulated exactly upright, where it never moves (`upright` at the unstable equilibrium; the linear verdict decides).\n\n{table}",
         crate::outcome::LONG_STOP,
-        super::e5_verdict::CRITERION
+        super::verdict::CRITERION
     );
-    super::e5_fig4::write(out, &results, &tilts, &cal)?;
+    super::fig4::write(out, &results, &tilts, &cal)?;
     let _ = writeln!(
         md,
         "\n![Fig. 4](fig4_beta_grid.png)\n\nFigure: `fig4_beta_grid.png` / `.svg`, the paper's \
@@ -237,10 +237,10 @@ pub fn run(
          pair's stimulations. Tables: `e5_table.csv` (20 s), `e5_status.csv` (verdicts); traces \
          (20 s): `e5_traces/`.",
         crate::outcome::LONG_STOP,
-        super::e5_fig4::ZOOM
+        super::fig4::ZOOM
     );
     write_atomic(out, "e5_fig4.md", md.as_bytes())?;
-    let mono_md = super::e5_mono::section(&results, &monos);
+    let mono_md = super::mono::section(&results, &monos);
     Ok((md, cal, c, decided, mono_md, results, twenty))
 }
 

@@ -5,7 +5,16 @@
 //! from the calibration ([`crate::stance::calibrate`]) by `hill calibrate`; a test fails when the
 //! committed files differ from what the calibration gives. Each case is co-simulated with the FMUs
 //! by the Rust master and compared with the monolithic reference of [`crate::stance::reference`]
-//! and with the FMUs' own monolithic integration ([`super::e5_mono`]).
+//! and with the FMUs' own monolithic integration ([`mono`]).
+
+pub mod calgrid;
+pub mod delay;
+pub mod fig4;
+pub mod mono;
+pub mod search;
+pub mod sensitivity;
+pub mod study;
+pub mod verdict;
 
 use crate::master::{Algorithm, Experiment, Loaded, Prepared, Value};
 use crate::stance::{self, Actuator, Calibration, Trace};
@@ -328,7 +337,7 @@ pub fn simulate(
 
 /// The 20 s rule: actuator a did better than b when it stayed upright where b toppled, or both
 /// stayed upright and its peak |beta| is smaller. Both toppled: neither did better (toppling
-/// later is not better). The verdicts by stability are those of [`super::e5_verdict`].
+/// later is not better). The verdicts by stability are those of [`verdict`].
 fn better(a: &Trace, b: &Trace) -> bool {
     match (a.toppled_at, b.toppled_at) {
         (None, Some(_)) => true,
