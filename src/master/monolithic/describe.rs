@@ -12,7 +12,6 @@ use std::collections::HashMap;
 /// The Model Exchange interface of one FMU.
 #[derive(Debug, Clone)]
 pub(super) struct MeDesc {
-    pub n_states: usize,
     pub n_indicators: usize,
     /// Output name -> the inputs it depends on; `None`: no `dependencies` attribute (it may
     /// depend on every input).
@@ -21,7 +20,8 @@ pub(super) struct MeDesc {
     /// attribute (it may depend on every input).
     pub derivative_deps: Option<Vec<String>>,
     /// The continuous states (name, value reference) in the order of `<Derivatives>` (the order
-    /// of fmi2GetContinuousStates), and the value reference of each one's derivative.
+    /// of fmi2GetContinuousStates; their number is the FMU's number of states), and the value
+    /// reference of each one's derivative.
     pub states: Vec<(String, u32)>,
     pub derivatives: Vec<u32>,
     /// `providesDirectionalDerivative` of the `<ModelExchange>` element.
@@ -144,7 +144,6 @@ pub(super) fn describe(info: &FmuInfo) -> Result<Option<MeDesc>> {
         }
     }
     Ok(Some(MeDesc {
-        n_states: derivatives.len(),
         n_indicators,
         output_deps,
         derivative_deps,

@@ -18,7 +18,7 @@ impl Run<'_> {
     pub(super) fn states(&mut self, t: f64, y: &mut [f64]) -> Result<()> {
         for (k, kind) in self.m.kinds.iter().enumerate() {
             if let (Kind::Me { desc, offset, .. }, Inst::Me(i)) = (kind, &mut self.insts[k]) {
-                i.get_continuous_states(&mut y[*offset..*offset + desc.n_states])
+                i.get_continuous_states(&mut y[*offset..*offset + desc.states.len()])
                     .map_err(|e| me_err(&self.m.names[k], "fmi2GetContinuousStates", t, e))?;
             }
         }
@@ -30,10 +30,10 @@ impl Run<'_> {
         let mut nominal = vec![1.0; self.m.n_x];
         for (k, kind) in self.m.kinds.iter().enumerate() {
             if let (Kind::Me { desc, offset, .. }, Inst::Me(i)) = (kind, &mut self.insts[k]) {
-                i.get_nominals_of_continuous_states(&mut nominal[*offset..*offset + desc.n_states])
-                    .map_err(|e| {
-                        me_err(&self.m.names[k], "fmi2GetNominalsOfContinuousStates", t, e)
-                    })?;
+                i.get_nominals_of_continuous_states(
+                    &mut nominal[*offset..*offset + desc.states.len()],
+                )
+                .map_err(|e| me_err(&self.m.names[k], "fmi2GetNominalsOfContinuousStates", t, e))?;
             }
         }
         Ok(nominal.iter().map(|n| self.m.opts.atol * n.abs()).collect())
@@ -71,7 +71,7 @@ impl Run<'_> {
                 let name = &self.m.names[k];
                 i.set_time(t)
                     .map_err(|e| discard_or(e, name, "fmi2SetTime", t))?;
-                i.set_continuous_states(&y[*offset..*offset + desc.n_states])
+                i.set_continuous_states(&y[*offset..*offset + desc.states.len()])
                     .map_err(|e| discard_or(e, name, "fmi2SetContinuousStates", t))?;
             }
         }
@@ -108,7 +108,7 @@ impl Run<'_> {
         self.set_point(t, y, want_z)?;
         for (k, kind) in self.m.kinds.iter().enumerate() {
             if let (Kind::Me { desc, offset, .. }, Inst::Me(i)) = (kind, &mut self.insts[k]) {
-                i.get_derivatives(&mut dy[*offset..*offset + desc.n_states])
+                i.get_derivatives(&mut dy[*offset..*offset + desc.states.len()])
                     .map_err(|e| discard_or(e, &self.m.names[k], "fmi2GetDerivatives", t))?;
             }
         }

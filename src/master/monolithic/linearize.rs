@@ -152,11 +152,12 @@ impl Run<'_> {
         self.states(t, &mut x)?;
         let mut f = vec![0.0; m.n_x];
         self.rhs(t, &x, &mut f, true).map_err(fail_to_anyhow)?;
+        let z0 = self.z_new.clone();
         let mut values = BTreeMap::new();
         for name in read {
             values.insert(name.clone(), self.read(name, t)?);
         }
-        let kinks = self.kinks(t, &x)?;
+        let kinks = self.kinks(t, &x, &z0)?;
         if kinks.len() > MAX_KINKS {
             bail!(
                 "{} event indicators are zero at the start (at most {MAX_KINKS} switching \
@@ -209,11 +210,11 @@ impl Run<'_> {
         Ok(self.z_new.clone())
     }
 
-    /// The switching surfaces through (t, x): the indicators within [`KINK_TOL`] of zero, each
-    /// with its value and the state shift (over its FMU's states) that moves it by 1.
-    fn kinks(&mut self, t: f64, x: &[f64]) -> Result<Vec<Kink>> {
+    /// The switching surfaces through (t, x), where the event indicators are `z0`: those within
+    /// [`KINK_TOL`] of zero, each with its value and the state shift (over its FMU's states) that
+    /// moves it by 1.
+    fn kinks(&mut self, t: f64, x: &[f64], z0: &[f64]) -> Result<Vec<Kink>> {
         let m = self.m;
-        let z0 = self.indicators_at(t, x)?;
         let mut kinks = Vec::new();
         let mut at = 0;
         for (k, kind) in m.kinds.iter().enumerate() {
@@ -226,7 +227,7 @@ impl Run<'_> {
                 }
                 // The indicator's gradient over the FMU's own states (central differences).
                 let mut g = vec![0.0; x.len()];
-                for s in *offset..*offset + desc.n_states {
+                for s in *offset..*offset + desc.states.len() {
                     let h = 1e-6 * x[s].abs().max(1e-3);
                     let mut xp = x.to_vec();
                     xp[s] += h;
@@ -252,8 +253,6 @@ impl Run<'_> {
             }
             at += desc.n_indicators;
         }
-        // Back to the point.
-        self.indicators_at(t, x)?;
         Ok(kinks)
     }
 
@@ -261,8 +260,8 @@ impl Run<'_> {
     #[allow(clippy::type_complexity)]
     fn jacobian_at(&mut self, t: f64, x: &[f64]) -> Result<(DMatrix<f64>, Vec<Port>, Vec<Port>)> {
         let m = self.m;
-        let mut f = vec![0.0; m.n_x];
-        self.rhs(t, x, &mut f, true).map_err(fail_to_anyhow)?;
+        // The FMUs evaluate at the point themselves when asked for their partials.
+        self.set_point(t, x, true).map_err(fail_to_anyhow)?;
         let mut locals: Vec<Option<Local>> = Vec::new();
         for k in 0..m.kinds.len() {
             locals.push(self.local(k, t)?);

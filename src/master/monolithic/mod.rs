@@ -186,7 +186,7 @@ impl Monolithic {
                 };
                 let import = Box::new(fmi2::unpack_me(info)?);
                 let offset = n_x;
-                n_x += desc.n_states;
+                n_x += desc.states.len();
                 n_z += desc.n_indicators;
                 Kind::Me {
                     import,
@@ -255,14 +255,6 @@ impl Monolithic {
             opts,
             loaded,
         })
-    }
-}
-
-impl Monolithic {
-    /// The model identifier of the FMU of `instance` (`None`: no such instance).
-    pub fn model_identifier(&self, instance: &str) -> Option<&str> {
-        let k = self.names.iter().position(|n| n == instance)?;
-        Some(self.infos[k].model_identifier.as_str())
     }
 }
 

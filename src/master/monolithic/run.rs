@@ -3,9 +3,9 @@
 //! the file's scheduled input changes, and the sampled co-simulation FMUs stepped at the points;
 //! between the points [`super::integrate`].
 
-use super::super::experiment::{split, Algorithm, Value};
+use super::super::experiment::{Algorithm, Value};
 use super::super::fmu::{VarInfo, VarType};
-use super::super::sim::{Rows, RunResult};
+use super::super::sim::{resolve, Rows, RunResult};
 use super::super::slave::{FmiError, StepEnd};
 use super::access::{fail_to_anyhow, get_var, me_err, set_var, Inst};
 use super::dopri::Dopri;
@@ -164,21 +164,9 @@ impl<'a> Run<'a> {
         Ok(r)
     }
 
-    /// The instance and the variable of the reference `instance.variable`.
+    /// The instance and the variable of the reference `instance.variable` ([`resolve`]).
     pub(super) fn var(&self, r: &str) -> Result<(usize, VarInfo)> {
-        let (i, var) = split(r).ok_or_else(|| anyhow!("bad reference {r}"))?;
-        let k = self
-            .m
-            .names
-            .iter()
-            .position(|n| n == i)
-            .ok_or_else(|| anyhow!("unknown instance {i}"))?;
-        let info = self.m.infos[k]
-            .vars
-            .get(var)
-            .ok_or_else(|| anyhow!("no variable {r}"))?
-            .clone();
-        Ok((k, info))
+        resolve(&self.m.loaded, &self.m.names, &self.m.infos, r)
     }
 
     /// Set `instance.variable` = `v` (a start value).
