@@ -14,7 +14,7 @@ fn params() -> ValidParams {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
-fn calibrated() -> (PendulumParams, crate::stance::Calibration) {
+pub(super) fn calibrated() -> (PendulumParams, crate::stance::Calibration) {
     // The first reproduction's E5 point (r 0.08 m, u0 0.06, x0 0), at which the pinned roots
     // were measured; the E5 calibration now follows the rule of `stance::calibrate`.
     let cal = crate::stance::calibration_at(

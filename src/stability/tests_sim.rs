@@ -38,15 +38,8 @@ fn prony(x: &[f64], dt: f64, k: usize) -> Vec<C64> {
 
 #[test]
 fn linearization_predicts_the_reference_simulation() {
-    // The first reproduction's E5 point (r 0.08 m, u0 0.06, x0 0), at which the pinned roots
-    // were measured; the E5 calibration now follows the rule of `stance::calibrate`.
-    let cal = crate::stance::calibration_at(
-        &MuscleParams::default(),
-        &PendulumParams::default(),
-        0.08,
-        0.06,
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    // The first reproduction's E5 point, at which the pinned roots were measured.
+    let (_, cal) = super::tests_muscle::calibrated();
     let opt = Options {
         derivative: Derivative::Exact,
         ..Options::at_step(STEP)
