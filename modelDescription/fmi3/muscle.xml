@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!-- Generated from the variable table of muscle by fmi_export; do not edit by hand. -->
-<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-3de07897a035}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
+<fmiModelDescription fmiVersion="3.0" modelName="muscle" instantiationToken="{6a1c3f0e-2b7d-4c55-9f0e-56dfc8d93725}" description="Muscle-tendon unit of Haeufle et al. 2014 (CE, PEE, SEE, SDE, eccentric branch) with Hatze activation; Table 2 of Schmitt et al. 2013" author="The hill_cosim authors" version="0.1.0" copyright="Copyright 2026 The hill_cosim authors" license="MIT OR Apache-2.0" generationTool="hill_cosim fmi_export 0.1.0" variableNamingConvention="structured">
   <ModelExchange modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="muscle" needsExecutionTool="false" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="0" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
@@ -92,19 +92,19 @@
     <Float64 name="z_v_CE" valueReference="54" description="Event indicator v_CE: the switch between the concentric and the eccentric Hill relation" causality="local" variability="continuous"/>
   </ModelVariables>
   <ModelStructure>
-    <Output valueReference="3" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <Output valueReference="3" dependencies="1 2 4 7 14 15 22" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
     <Output valueReference="4" dependencies="4" dependenciesKind="dependent"/>
-    <Output valueReference="5" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
-    <Output valueReference="6" dependencies="4 7" dependenciesKind="dependent dependent"/>
+    <Output valueReference="5" dependencies="1 2 4 7 14 15 22" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="6" dependencies="4 7 14" dependenciesKind="dependent dependent dependent"/>
     <Output valueReference="7" dependencies="7" dependenciesKind="dependent"/>
-    <Output valueReference="8" dependencies="1 4" dependenciesKind="dependent dependent"/>
-    <Output valueReference="9" dependencies="4" dependenciesKind="dependent"/>
-    <Output valueReference="10" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
-    <Output valueReference="11" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
-    <Output valueReference="12" dependencies="4" dependenciesKind="dependent"/>
+    <Output valueReference="8" dependencies="1 4 22" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="9" dependencies="4 14 15" dependenciesKind="dependent dependent dependent"/>
+    <Output valueReference="10" dependencies="1 2 4 7 14 15 22" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="11" dependencies="1 2 4 7 14 15 22" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
+    <Output valueReference="12" dependencies="4 14" dependenciesKind="dependent dependent"/>
     <Output valueReference="13" dependencies="1 4" dependenciesKind="dependent dependent"/>
     <Output valueReference="44" dependencies="4 7" dependenciesKind="dependent dependent"/>
-    <ContinuousStateDerivative valueReference="5" dependencies="1 2 4 7" dependenciesKind="dependent dependent dependent dependent"/>
+    <ContinuousStateDerivative valueReference="5" dependencies="1 2 4 7 14 15 22" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent"/>
     <ContinuousStateDerivative valueReference="48" dependencies="0 7" dependenciesKind="dependent dependent"/>
     <InitialUnknown valueReference="3" dependencies="0 1 2 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>
     <InitialUnknown valueReference="4" dependencies="0 1 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 40 41 43 45 46 47" dependenciesKind="dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent dependent"/>

@@ -144,3 +144,156 @@ fn adjoint_is_the_transpose_and_forward_equals_fmi2() {
         assert!(three.last_msg().contains("nSeed"), "{id}");
     }
 }
+
+/// The muscle's parameters that fmi3GetDirectionalDerivative takes as knowns.
+const MUSCLE_PARAMETERS: [&str; 3] = ["F_max", "l_CE_opt", "l_SEE0"];
+
+/// The FMI 3.0 ModelStructure's dependencies (Output and ContinuousStateDerivative) of the muscle
+/// as unknown value reference -> its known value references.
+fn muscle_dependencies() -> std::collections::HashMap<u32, Vec<u32>> {
+    let xml =
+        std::fs::read_to_string(capi::root().join("modelDescription/fmi3/muscle.xml")).unwrap();
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("Output") || n.has_tag_name("ContinuousStateDerivative"))
+        .map(|n| {
+            let vr = n.attribute("valueReference").unwrap().parse().unwrap();
+            let deps = n
+                .attribute("dependencies")
+                .unwrap_or("")
+                .split_whitespace()
+                .map(|d| d.parse().unwrap())
+                .collect();
+            (vr, deps)
+        })
+        .collect()
+}
+
+/// A muscle in Continuous-Time Mode with the parameters `params` set in Initialization Mode,
+/// the driven inputs of case 1 and the states `x` (`None`: those of its initialization).
+fn muscle_at<'a>(fmu: &'a Fmu3, params: &[(&str, f64)], x: Option<&[f64]>) -> I<'a> {
+    let i = I::me(fmu);
+    assert_eq!(i.init(), OK);
+    for (name, value) in params {
+        assert_eq!(i.set(name, *value), OK, "{name}");
+    }
+    for (name, vals) in driven("muscle") {
+        assert_eq!(i.set(name, vals[1]), OK, "{name}");
+    }
+    assert_eq!(
+        i.call0("fmi3ExitInitializationMode"),
+        OK,
+        "{:?}",
+        i.sink.take()
+    );
+    assert_eq!(i.update(), (OK, false));
+    assert_eq!(i.call0("fmi3EnterContinuousTimeMode"), OK);
+    if let Some(x) = x {
+        assert_eq!(i.set_x(x), OK);
+    }
+    i
+}
+
+/// fmi3GetDirectionalDerivative by F_max, l_CE,opt and l_SEE,0 (the partials at fixed states and
+/// inputs) against central differences between instances whose parameter was set apart (steps
+/// 1e-4 and 5e-5 relative, Richardson-extrapolated), 1e-6 relative, at three states on both
+/// branches; fmi3GetAdjointDerivative by them is the transpose; the union of the non-zero
+/// entries is the ModelStructure's dependencies on the parameters; in Initialization Mode, and
+/// in FMI 2.0 (tests/directional_derivatives.rs), a parameter is refused.
+#[test]
+fn muscle_derivatives_by_parameters_match_central_differences() {
+    let fmu = load("muscle");
+    let base = muscle_at(&fmu, &[], None);
+    let (_, x0) = base.vec("fmi3GetContinuousStates", fmu.nx);
+    let unknown = |v: &&(String, u32, String)| v.2 == "output" || v.0.starts_with("der(");
+    let z: Vec<(String, u32)> = fmu
+        .vars
+        .iter()
+        .filter(unknown)
+        .map(|v| (v.0.clone(), v.1))
+        .collect();
+    let zr: Vec<u32> = z.iter().map(|v| v.1).collect();
+    let p: Vec<u32> = MUSCLE_PARAMETERS.iter().map(|n| fmu.vr(n)).collect();
+    let p0: Vec<f64> = MUSCLE_PARAMETERS.iter().map(|n| base.get(n)).collect();
+    let deps = muscle_dependencies();
+    let mut seen = vec![vec![false; p.len()]; z.len()];
+    let (mut worst, mut signs) = (0.0_f64, [false; 2]);
+    for scale in [[1.001, 1.0], [1.04, 0.7], [0.96, 1.3]] {
+        let x: Vec<f64> = x0.iter().zip(scale).map(|(v, s)| v * s).collect();
+        let i = muscle_at(&fmu, &[], Some(&x));
+        signs[usize::from(i.get("v_CE") > 0.0)] = true;
+        let mut jac = vec![vec![0.0; p.len()]; z.len()];
+        for (k, name) in MUSCLE_PARAMETERS.iter().enumerate() {
+            let mut seed = vec![0.0; p.len()];
+            seed[k] = 1.0;
+            let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &p, &seed, z.len());
+            assert_eq!(s, OK, "{name}: {:?}", i.sink.take());
+            let outputs = |d: f64| -> Vec<f64> {
+                let m = muscle_at(&fmu, &[(name, p0[k] + d)], Some(&x));
+                z.iter().map(|(n, _)| m.get(n)).collect()
+            };
+            let h = 1e-4 * p0[k];
+            let (a, b) = (outputs(h), outputs(-h));
+            let (a2, b2) = (outputs(h / 2.0), outputs(-h / 2.0));
+            for (r, (zn, _)) in z.iter().enumerate() {
+                let d1 = (a[r] - b[r]) / (2.0 * h);
+                let d2 = (a2[r] - b2[r]) / h;
+                let fd = (4.0 * d2 - d1) / 3.0;
+                let an = col[r];
+                let rel = (fd - an).abs() / fd.abs().max(an.abs()).max(1e-6);
+                assert!(
+                    rel <= 1e-6,
+                    "d {zn} / d {name}: analytic {an}, central difference {fd}"
+                );
+                worst = worst.max(rel);
+                jac[r][k] = an;
+                seen[r][k] |= an != 0.0;
+                if an != 0.0 {
+                    assert!(
+                        deps[&z[r].1].contains(&p[k]),
+                        "d {zn} / d {name} = {an} undeclared"
+                    );
+                }
+            }
+        }
+        for (r, row) in jac.iter().enumerate() {
+            let mut seed = vec![0.0; z.len()];
+            seed[r] = 1.0;
+            let (s, got) = call(&i, "fmi3GetAdjointDerivative", &zr, &p, &seed, p.len());
+            assert_eq!(s, OK);
+            assert_eq!(&got, row, "row {}", z[r].0);
+        }
+    }
+    assert_eq!(
+        signs,
+        [true, true],
+        "both branches of the force-velocity relation"
+    );
+    for (r, (zn, vr)) in z.iter().enumerate() {
+        for (k, name) in MUSCLE_PARAMETERS.iter().enumerate() {
+            let declared = deps.get(vr).is_some_and(|d| d.contains(&p[k]));
+            assert_eq!(
+                seen[r][k], declared,
+                "d {zn} / d {name}: measured vs declared"
+            );
+        }
+    }
+    eprintln!("muscle, FMI 3.0: derivatives by F_max, l_CE_opt, l_SEE0 within {worst:e} of central differences");
+    // Initialization Mode: the InitialUnknowns' derivatives by a parameter are not provided.
+    let i = I::me(&fmu);
+    assert_eq!(i.init(), OK);
+    let (s, _) = call(
+        &i,
+        "fmi3GetDirectionalDerivative",
+        &zr,
+        &p[..1],
+        &[1.0],
+        z.len(),
+    );
+    assert_eq!(s, ERROR);
+    let m = i.last_msg();
+    assert!(
+        m.contains("F_max") && m.contains("Initialization Mode"),
+        "{m}"
+    );
+}

@@ -374,10 +374,13 @@ impl Muscle {
     }
 }
 
-/// The knowns of [`Muscle::jacobian`]: the continuous states and the Real inputs (a_MTC, the
+/// The knowns of [`Muscle::jacobian`]: the continuous states, the Real inputs (a_MTC, the
 /// acceleration of the co-simulation's input hold, moves nothing at the instant it is set, so its
-/// column is 0).
-pub const JACOBIAN_KNOWNS: [&str; 6] = ["l_CE", "gamma", "u", "l_MTC", "v_MTC", "a_MTC"];
+/// column is 0) and the main parameters F_max, l_CE,opt and l_SEE,0 (at fixed states and inputs;
+/// FMI 3.0 only, [`fmi_export::Partials`]).
+pub const JACOBIAN_KNOWNS: [&str; 9] = [
+    "l_CE", "gamma", "u", "l_MTC", "v_MTC", "a_MTC", "F_max", "l_CE_opt", "l_SEE0",
+];
 /// The unknowns of [`Muscle::jacobian`]: the state derivatives (v_CE, an output too, and
 /// der(gamma)) and the other Real outputs.
 pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
@@ -395,8 +398,9 @@ pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
     "l_SEE",
 ];
 
-/// The four kinematic knowns of [`phys::partials`] (l_CE, gamma, l_MTC, v_MTC).
-const LGLV: &[&str] = &["l_CE", "gamma", "l_MTC", "v_MTC"];
+/// The four kinematic knowns of [`phys::partials`] (l_CE, gamma, l_MTC, v_MTC) and its three
+/// parameters (F_max, l_CE,opt, l_SEE,0): the row of an unknown that depends on all of them.
+const LGLV_P: &[&str] = &["l_CE", "gamma", "l_MTC", "v_MTC", "F_max", "l_CE_opt", "l_SEE0"];
 
 impl Muscle {
     /// The Jacobian of the state derivatives and the Real outputs by the states and the Real
@@ -405,7 +409,7 @@ impl Muscle {
     /// theorem, Hatze's (M11), (M12), the element forces (M1)-(M7)) on the branch of the
     /// force-velocity relation that the evaluation takes there ([`phys::solve_v_ce`]: at the
     /// kink v_CE = 0, the concentric one). `None` before initialization.
-    pub fn jacobian(&self, inputs: &MuscleInputs) -> Option<Jacobian<12, 6>> {
+    pub fn jacobian(&self, inputs: &MuscleInputs) -> Option<Jacobian<12, 9>> {
         let m = self.m.as_ref()?;
         let p = &m.p;
         let (l_ce, gamma) = (m.s.l_ce, m.s.gamma);
@@ -419,24 +423,25 @@ impl Muscle {
             v_mtc: inputs.v_mtc,
         };
         let jm = phys::partials::jacobian(p, &pt, branch);
-        // (l_CE, gamma, l_MTC, v_MTC) -> (l_CE, gamma, u, l_MTC, v_MTC, a_MTC).
-        let cols = |z: [f64; 4]| [z[0], z[1], 0.0, z[2], z[3], 0.0];
+        // (l_CE, gamma, l_MTC, v_MTC) and (F_max, l_CE_opt, l_SEE0) -> the knowns' order.
+        let cols = |z: [f64; 4], q: [f64; 3]| [z[0], z[1], 0.0, z[2], z[3], 0.0, q[0], q[1], q[2]];
         let (dg_du, dg_dgamma) = phys::gamma_dot_partials(p);
-        let o = &jm.outputs;
+        let (o, po) = (&jm.outputs, &jm.by_params.outputs);
+        let none = [0.0; 3];
         let mut j = Jacobian::zeros(JACOBIAN_UNKNOWNS, JACOBIAN_KNOWNS);
         j.d = [
-            cols(jm.dv),
-            [0.0, dg_dgamma, dg_du, 0.0, 0.0, 0.0],
-            cols(jm.df),
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            cols(o.q),
-            [0.0, 1.0, 0.0, 0.0, 0.0, 0.0],
-            cols(o.f_see),
-            cols(o.f_pee),
-            cols(o.f_ce),
-            cols(o.f_sde),
-            cols(o.f_isom),
-            cols(o.l_see),
+            cols(jm.dv, jm.by_params.dv),
+            [0.0, dg_dgamma, dg_du, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            cols(jm.df, jm.by_params.df),
+            cols([1.0, 0.0, 0.0, 0.0], none),
+            cols(o.q, po.q),
+            cols([0.0, 1.0, 0.0, 0.0], none),
+            cols(o.f_see, po.f_see),
+            cols(o.f_pee, po.f_pee),
+            cols(o.f_ce, po.f_ce),
+            cols(o.f_sde, po.f_sde),
+            cols(o.f_isom, po.f_isom),
+            cols(o.l_see, po.l_see),
         ];
         Some(j)
     }
@@ -584,20 +589,22 @@ impl FmuModel for Muscle {
     });
 
     /// The analytic partials of [`Muscle::jacobian`]; the pattern is that of the laws (F_PEE's
-    /// slope is 0 below its slack length, q's by gamma and l_CE where rho gamma <= 0).
+    /// slope is 0 below its slack length, q's by gamma and l_CE where rho gamma <= 0). The
+    /// columns of F_max, l_CE_opt and l_SEE0 are FMI 3.0's (the layer refuses parameters as
+    /// knowns in FMI 2.0 and in Initialization Mode).
     const PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
         unknowns: &[
-            ("v_CE", LGLV),
+            ("v_CE", LGLV_P),
             ("der(gamma)", &["gamma", "u"]),
-            ("F_MTC", LGLV),
+            ("F_MTC", LGLV_P),
             ("l_CE", &["l_CE"]),
-            ("q", &["l_CE", "gamma"]),
+            ("q", &["l_CE", "gamma", "l_CE_opt"]),
             ("gamma", &["gamma"]),
-            ("F_SEE", &["l_CE", "l_MTC"]),
-            ("F_PEE", &["l_CE"]),
-            ("F_CE", LGLV),
-            ("F_SDE", LGLV),
-            ("F_isom", &["l_CE"]),
+            ("F_SEE", &["l_CE", "l_MTC", "l_SEE0"]),
+            ("F_PEE", &["l_CE", "F_max", "l_CE_opt"]),
+            ("F_CE", LGLV_P),
+            ("F_SDE", LGLV_P),
+            ("F_isom", &["l_CE", "l_CE_opt"]),
             ("l_SEE", &["l_CE", "l_MTC"]),
         ],
         knowns: &JACOBIAN_KNOWNS,

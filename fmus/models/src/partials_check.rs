@@ -30,7 +30,9 @@ pub struct Measured {
 
 /// At the Model Exchange state `x` and the values `v` (an initialized model `m`): the Jacobian
 /// against central differences (steps 1e-4 and 5e-5 of max(|known|, 1e-3), extrapolated), every entry within
-/// `tol` relative (of max(|fd|, |an|, `abs_floor`)). Panics with the entry otherwise.
+/// `tol` relative (of max(|fd|, |an|, `abs_floor`)). Panics with the entry otherwise. A
+/// parameter among the knowns is moved in a model initialized anew from the moved values, which
+/// is then set to the same states `x`: its column is the partial at fixed states and inputs.
 pub fn check_me<M: FmuModel>(
     m: &M,
     v: &Values,
@@ -41,8 +43,12 @@ pub fn check_me<M: FmuModel>(
 ) -> Result<Measured, ModelError> {
     let spec = M::PARTIALS.ok_or_else(|| ModelError::Error("no partials".into()))?;
     let states = M::MODEL_EXCHANGE.map_or(&[][..], |s| s.states);
-    let eval = |x: &[f64], v: &Values| -> Result<Vec<f64>, ModelError> {
+    let eval = |x: &[f64], v: &Values, fresh: bool| -> Result<Vec<f64>, ModelError> {
         let (mut mm, mut w) = (m.clone(), v.clone());
+        if fresh {
+            mm = M::new();
+            mm.initialize(&mut w, 0.0, &mut NullLog)?;
+        }
         mm.me_set_states(x)?;
         mm.me_evaluate(&mut w, 0.0, &mut NullLog as &mut dyn Log)?;
         Ok(spec
@@ -61,6 +67,9 @@ pub fn check_me<M: FmuModel>(
     let mut nonzero = vec![vec![false; nk]; spec.unknowns.len()];
     for (k, known) in spec.knowns.iter().enumerate() {
         let state = states.iter().position(|s| s.state == *known);
+        let parameter = M::VARIABLES
+            .iter()
+            .any(|d| d.name == *known && d.causality == fmi_export::Causality::Parameter);
         let base = match state {
             Some(i) => x[i],
             None => w.real[real_index::<M>(known)],
@@ -73,7 +82,7 @@ pub fn check_me<M: FmuModel>(
                 Some(i) => xs[i] = base + d,
                 None => ws.real[real_index::<M>(known)] = base + d,
             }
-            eval(&xs, &ws)
+            eval(&xs, &ws, parameter)
         };
         // Central differences with steps h and h/2, Richardson-extrapolated (error O(h^4),
         // roundoff about eps |y| / h).

@@ -10,6 +10,15 @@
 //! ModelStructure's `dependencies` of the outputs' states and of the derivatives
 //! ([`crate::core::structure`]), so an importer's sparsity and the values agree.
 //!
+//! A model may also declare parameters among its knowns (the muscle's F_max, l_CE_opt, l_SEE0):
+//! partials at fixed states and inputs, which FMI 3.0 allows outside Initialization Mode (its
+//! knowns of the `<Output>` and `<ContinuousStateDerivative>` dependencies include the
+//! parameters, [`Version::parameters_are_knowns`]). FMI 2.0 does not see them (its knowns are the
+//! states and inputs, the error is as for any other variable), and FMI 3.0 refuses them in
+//! Initialization Mode: there the unknowns are the InitialUnknowns, whose initial state is itself
+//! a function of the parameters (the muscle's equilibrium), and that total derivative is not
+//! provided.
+//!
 //! The guard is that of every function ([`with_in`]: pointer, call-order state, panics caught,
 //! status escalation). A value reference that is unknown, of another type or not among the
 //! declared unknowns (knowns) is an error naming it; a model without partials answers as an
@@ -20,12 +29,20 @@
 use crate::core::guard::{model_status, with_in};
 use crate::core::instance::Instance;
 use crate::core::log::{Category, Log};
-use crate::core::machine::Version;
+use crate::core::machine::{Version, INITIALIZATION_MODE};
 use crate::core::model::FmuModel;
 use crate::core::ptr::{slice, slice_out};
 use crate::core::status::*;
 use crate::core::values::refresh;
-use crate::core::vars::{lookup, Ty};
+use crate::core::vars::{lookup, Causality, Ty};
+
+/// Whether the variable `name` of `M` is a parameter (a known only where
+/// [`Version::parameters_are_knowns`]).
+fn is_parameter<M: FmuModel>(name: &str) -> bool {
+    M::VARIABLES
+        .iter()
+        .any(|d| d.name == name && d.causality == Causality::Parameter)
+}
 
 /// Which product of the Jacobian J = d unknowns / d knowns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -135,12 +152,14 @@ pub unsafe fn derivative_in<M: FmuModel>(
             |n| spec.row(n),
             &names(&mut spec.unknowns.iter().map(|u| u.0)),
         );
+        // FMI 2.0 does not see the parameters among the knowns.
+        let visible = |n: &str| v.parameters_are_knowns || !is_parameter::<M>(n);
         let cols = resolve::<M>(
             v,
             knowns,
             "known",
-            |n| spec.col(n),
-            &names(&mut spec.knowns.iter().copied()),
+            |n| spec.col(n).filter(|_| visible(n)),
+            &names(&mut spec.knowns.iter().copied().filter(|n| visible(n))),
         );
         let (rows, cols) = match (rows, cols) {
             (Ok(r), Ok(c)) => (r, c),
@@ -149,6 +168,16 @@ pub unsafe fn derivative_in<M: FmuModel>(
                 return fmiError;
             }
         };
+        let initialization = inst.run.state & INITIALIZATION_MODE != 0;
+        if let Some(j) = cols.iter().find(|&&j| is_parameter::<M>(spec.knowns[j])) {
+            if initialization {
+                inst.core.error(&format!(
+                    "{func}: the derivatives by the parameter {} are those at fixed states (Event, Continuous-Time and Step Mode); in Initialization Mode the initial state depends on it and that derivative is not provided.",
+                    spec.knowns[*j]
+                ));
+                return fmiError;
+            }
+        }
         let s = refresh(inst, func);
         if s > fmiWarning {
             return s;

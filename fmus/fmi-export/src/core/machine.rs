@@ -60,4 +60,9 @@ pub struct Version {
     /// The modelDescription has the independent variable `time` after the table's variables
     /// (FMI 3.0, [`crate::fmi3::xml::time_vr`]): a get of that value reference gives the time.
     pub has_time: bool,
+    /// Parameters can be knowns of the directional and adjoint derivatives outside
+    /// Initialization Mode (FMI 3.0, section 2.4.8, the knowns of `<Output>` and
+    /// `<ContinuousStateDerivative>` in Event Mode, Continuous-Time Mode and at communication
+    /// points include causality = parameter; FMI 2.0's are the states and inputs only).
+    pub parameters_are_knowns: bool,
 }

@@ -30,7 +30,11 @@
 //! ([`FmuModel::PARTIALS`], [`crate::core::derivatives`]) declares their non-zero pattern, and
 //! the states among an output's or a derivative's dependencies (and a derivative's Real inputs)
 //! are then exactly those of its row: the ModelStructure is the sparsity of the Jacobian that
-//! fmi2GetDirectionalDerivative returns.
+//! fmi2GetDirectionalDerivative returns. The parameters of a row (the muscle's F_max, l_CE_opt,
+//! l_SEE0) are knowns of FMI 3.0's `<Output>` and `<ContinuousStateDerivative>` only (the
+//! `parameters` flag of [`me_outputs`] and [`me_derivatives`]); FMI 2.0's knowns there are the
+//! states and inputs. Other parameters are listed nowhere outside the InitialUnknowns, as in the
+//! Modelica Reference FMUs: the FMUs give no derivatives by them.
 
 use crate::core::model::FmuModel;
 use crate::core::vars::{Causality, Kind, VarDef};
@@ -237,24 +241,41 @@ fn states_of<M: FmuModel>(name: &str) -> Vec<usize> {
         .collect()
 }
 
+/// The parameters among the knowns of the row of the unknown `name` ([`pattern`]), as 1-based
+/// indices: knowns of FMI 3.0's Outputs and ContinuousStateDerivatives.
+fn parameters_of<M: FmuModel>(name: &str) -> Vec<usize> {
+    pattern::<M>(name)
+        .unwrap_or(&[])
+        .iter()
+        .filter_map(|k| index_of::<M>(k))
+        .filter(|&i| M::VARIABLES[i - 1].causality == Causality::Parameter)
+        .collect()
+}
+
 /// The `<Outputs>`: [`outputs`] with the states added for Model Exchange (those of the output's
-/// non-zero partials for a model with [`FmuModel::PARTIALS`], every state otherwise).
-pub fn me_outputs<M: FmuModel>() -> Vec<Unknown> {
+/// non-zero partials for a model with [`FmuModel::PARTIALS`], every state otherwise), and with
+/// `parameters` (FMI 3.0) the parameters of its row.
+pub fn me_outputs<M: FmuModel>(parameters: bool) -> Vec<Unknown> {
     outputs::<M>()
         .into_iter()
-        .map(|u| Unknown {
-            index: u.index,
-            dependencies: merged(
-                u.dependencies,
-                &states_of::<M>(M::VARIABLES[u.index - 1].name),
-            ),
+        .map(|u| {
+            let name = M::VARIABLES[u.index - 1].name;
+            let mut extra = states_of::<M>(name);
+            if parameters {
+                extra.extend(parameters_of::<M>(name));
+            }
+            Unknown {
+                index: u.index,
+                dependencies: merged(u.dependencies, &extra),
+            }
         })
         .collect()
 }
 
 /// The `<Derivatives>`: per state its derivative variable, depending on every state and on the
-/// declared [`crate::core::me_spec::MeSpec::derivative_inputs`].
-pub fn me_derivatives<M: FmuModel>() -> Vec<Unknown> {
+/// declared [`crate::core::me_spec::MeSpec::derivative_inputs`] (with partial derivatives: those
+/// of its row), and with `parameters` (FMI 3.0) on the parameters of its row.
+pub fn me_derivatives<M: FmuModel>(parameters: bool) -> Vec<Unknown> {
     let Some(spec) = M::MODEL_EXCHANGE else {
         return Vec::new();
     };
@@ -271,7 +292,7 @@ pub fn me_derivatives<M: FmuModel>() -> Vec<Unknown> {
         .filter_map(|s| index_of::<M>(s.derivative).map(|i| (i, s.derivative)))
         .map(|(index, name)| {
             // With partial derivatives: the Real knowns of its row, and its non-Real inputs.
-            let mine: Vec<usize> = match pattern::<M>(name) {
+            let mut mine: Vec<usize> = match pattern::<M>(name) {
                 Some(row) => knowns
                     .iter()
                     .copied()
@@ -282,6 +303,10 @@ pub fn me_derivatives<M: FmuModel>() -> Vec<Unknown> {
                     .collect(),
                 None => knowns.clone(),
             };
+            if parameters {
+                mine.extend(parameters_of::<M>(name));
+                mine.sort_unstable();
+            }
             Unknown {
                 index,
                 dependencies: Some(mine.iter().map(|&k| (k, "dependent")).collect()),
@@ -367,7 +392,7 @@ pub fn me_problems<M: FmuModel>() -> Vec<String> {
 }
 
 /// The problems of the partial derivatives ([`FmuModel::PARTIALS`]) against the table: a known
-/// that is no state or Real input, a Real input that is no known, a derivative or Real output without a row, an unknown that is
+/// that is no state, Real input or Real parameter, a Real input that is no known, a derivative or Real output without a row, an unknown that is
 /// neither, an output whose row's inputs differ from its declared direct feedthrough (the Real
 /// inputs of [`VarDef::depends`] and [`VarDef::depends_linearly`]), a derivative whose row has an
 /// input that is no derivative input.
@@ -382,9 +407,18 @@ pub fn partials_problems<M: FmuModel>() -> Vec<String> {
             d.name == n && d.causality == Causality::Input && matches!(d.kind, Kind::Real { .. })
         })
     };
+    let real_parameter = |n: &str| {
+        M::VARIABLES.iter().any(|d| {
+            d.name == n
+                && d.causality == Causality::Parameter
+                && matches!(d.kind, Kind::Real { .. })
+        })
+    };
     for k in parts.knowns {
-        if !spec.iter().any(|s| s.state == *k) && !real_input(k) {
-            p.push(format!("partials: known {k} is no state or Real input"));
+        if !spec.iter().any(|s| s.state == *k) && !real_input(k) && !real_parameter(k) {
+            p.push(format!(
+                "partials: known {k} is no state, Real input or Real parameter"
+            ));
         }
     }
     for d in M::VARIABLES {

@@ -137,6 +137,7 @@ pub static V2: Version = Version {
     },
     status_name,
     has_time: false,
+    parameters_are_knowns: false,
 };
 
 /// [`with_in`] for FMI 2.0.

@@ -141,8 +141,8 @@ fn model_description_with_guid<M: FmuModel>(guid: &str) -> String {
 
     let _ = writeln!(x, "  <ModelStructure>");
     for (tag, list) in [
-        ("Outputs", me_outputs::<M>()),
-        ("Derivatives", me_derivatives::<M>()),
+        ("Outputs", me_outputs::<M>(false)),
+        ("Derivatives", me_derivatives::<M>(false)),
         ("InitialUnknowns", me_initial_unknowns::<M>()),
     ] {
         if list.is_empty() {

@@ -166,6 +166,7 @@ pub static V3: Version = Version {
         _ => "fmi3Fatal",
     },
     has_time: true,
+    parameters_are_knowns: true,
 };
 
 /// [`with_in`] for FMI 3.0.

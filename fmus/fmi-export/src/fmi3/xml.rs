@@ -368,7 +368,7 @@ pub fn event_indicators<M: FmuModel>() -> Vec<Unknown> {
         return Vec::new();
     };
     // The knowns of the derivatives: the states and the derivative inputs.
-    let knowns = me_derivatives::<M>()
+    let knowns = me_derivatives::<M>(false)
         .into_iter()
         .next()
         .and_then(|u| u.dependencies)
@@ -391,8 +391,8 @@ pub fn model_structure<M: FmuModel>() -> Vec<(&'static str, Vec<Unknown>)> {
         ];
     }
     vec![
-        ("Output", me_outputs::<M>()),
-        ("ContinuousStateDerivative", me_derivatives::<M>()),
+        ("Output", me_outputs::<M>(true)),
+        ("ContinuousStateDerivative", me_derivatives::<M>(true)),
         ("InitialUnknown", me_initial_unknowns::<M>()),
         ("EventIndicator", event_indicators::<M>()),
     ]

@@ -12,6 +12,16 @@
 //! dependence of (M6) on the Hill parameters (M4)/(M5), the PEE slope (M2), the SEE stiffness
 //! (M3) and the SDE damping (M7).
 //!
+//! The same function gives the partials by the parameters F_max, l_CE,opt and l_SEE,0 at fixed
+//! states and inputs ([`MuscleJacobian::by_params`], index constants [`F_MAX`], [`L_CE_OPT`],
+//! [`L_SEE0`]), from the laws' scalings rather than new slopes: F_isom (M1), q (M12) through rho,
+//! and F_PEE / F_max (M2) are functions of l_CE / l_CE,opt, so d/d l_CE,opt = -(l_CE / l_CE,opt)
+//! d/d l_CE; F_CE / F_max (M4)-(M6) is a function of l_CE / l_CE,opt, v_CE / l_CE,opt and gamma,
+//! so dF_CE/dl_CE,opt = -(l_CE dF_CE/dl_CE + v_CE dF_CE/dv_CE) / l_CE,opt and dF_CE/dF_max =
+//! F_CE / F_max; F_SEE / dF_SEE,0 (M3) is a function of l_SEE / l_SEE,0, so dF_SEE/dl_SEE,0 =
+//! -(l_SEE / l_SEE,0) dF_SEE/dl_SEE; d_SE,max (M7) is proportional to F_max / l_CE,opt. The force
+//! balance then gives dv_CE/dp = -(dR/dp) / (dR/dv) as for the states.
+//!
 //! At the upright operating point v_CE = v_MTC = 0 the relation has a kink: both branches give the
 //! same force, but the eccentric slope dF_CE/dv_CE is S_ecc times the concentric one. The
 //! Jacobian is therefore one-sided, one per branch; [`jacobian`] takes the branch.
@@ -29,6 +39,13 @@ pub const GAMMA: usize = 1;
 pub const L_MTC: usize = 2;
 /// Index of v_MTC in a [`MuscleJacobian`] row.
 pub const V_MTC: usize = 3;
+
+/// Index of F_max in a [`ParamPartials`] row (F_max, l_CE,opt, l_SEE,0).
+pub const F_MAX: usize = 0;
+/// Index of l_CE,opt in a [`ParamPartials`] row.
+pub const L_CE_OPT: usize = 1;
+/// Index of l_SEE,0 in a [`ParamPartials`] row.
+pub const L_SEE0: usize = 2;
 
 /// The point of linearization of one muscle.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -60,26 +77,42 @@ pub struct MuscleJacobian {
     /// The partials of the other outputs of [`super::evaluate`] by (l_CE, gamma, l_MTC, v_MTC),
     /// v_CE's dependence included (total derivatives along the force balance).
     pub outputs: OutputPartials,
+    /// The partials by the parameters (F_max, l_CE,opt, l_SEE,0) at fixed states and inputs.
+    pub by_params: ParamPartials,
 }
 
-/// d output / d(l_CE, gamma, l_MTC, v_MTC) of the outputs of [`super::evaluate`] besides v_CE and
-/// F_MTC ([`MuscleJacobian::dv`], [`MuscleJacobian::df`]), on the Jacobian's branch.
+/// d / d(F_max, l_CE,opt, l_SEE,0) (index constants [`F_MAX`], [`L_CE_OPT`], [`L_SEE0`]) of
+/// v_CE, F_MTC and the other outputs at fixed states and inputs, on the Jacobian's branch (module
+/// doc); the states themselves, der(gamma) and l_SEE do not depend on them.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct OutputPartials {
+pub struct ParamPartials {
+    /// d v_CE / d(F_max, l_CE,opt, l_SEE,0).
+    pub dv: [f64; 3],
+    /// d F_MTC / d(F_max, l_CE,opt, l_SEE,0).
+    pub df: [f64; 3],
+    /// The other outputs, v_CE's dependence included.
+    pub outputs: OutputPartials<3>,
+}
+
+/// d output / d(l_CE, gamma, l_MTC, v_MTC) (N = 4) or d(F_max, l_CE,opt, l_SEE,0) (N = 3,
+/// [`ParamPartials`]) of the outputs of [`super::evaluate`] besides v_CE and F_MTC
+/// ([`MuscleJacobian::dv`], [`MuscleJacobian::df`]), on the Jacobian's branch.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OutputPartials<const N: usize = 4> {
     /// Hatze's activation q (M12).
-    pub q: [f64; 4],
+    pub q: [f64; N],
     /// F_isom (M1).
-    pub f_isom: [f64; 4],
+    pub f_isom: [f64; N],
     /// F_PEE (M2).
-    pub f_pee: [f64; 4],
+    pub f_pee: [f64; N],
     /// F_SEE (M3).
-    pub f_see: [f64; 4],
+    pub f_see: [f64; N],
     /// l_SEE = |l_MTC - l_CE|.
-    pub l_see: [f64; 4],
+    pub l_see: [f64; N],
     /// F_CE (M6) at v_CE.
-    pub f_ce: [f64; 4],
+    pub f_ce: [f64; N],
     /// F_SDE (M7) at v_CE.
-    pub f_sde: [f64; 4],
+    pub f_sde: [f64; N],
 }
 
 /// d F_isom / d l_CE of (M1).
@@ -241,6 +274,46 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
         d_fce[z] = fce_z[z] + fce_v * dv[z];
         d_fsde[z] = fsde_z + fsde_v * dv[z];
     }
+    // By the parameters at fixed states, inputs and v (module doc), then along the balance.
+    let lr = l_ce / p.l_ce_opt;
+    let f_pee_now = f_pee(p, l_ce);
+    let fpee_p = [f_pee_now / p.f_max, -lr * fpee_z[0], 0.0];
+    let fce_p = [
+        f_ce / p.f_max,
+        -(l_ce * fce_z[0] + v * fce_v) / p.l_ce_opt,
+        0.0,
+    ];
+    let fsee_p = [0.0, 0.0, -(lf.l_see / p.l_see0) * k_see];
+    // (M7) with d_SE,max = D_SE F_max A_rel,0 / (l_CE,opt B_rel,0): d_SE,max by F_max and
+    // l_CE,opt, S by (F_CE + F_PEE) / F_max.
+    let dss_dfmax = (1.0 - p.r_se)
+        * ((fce_p[0] + fpee_p[0]) / p.f_max - (f_ce + f_pee_now) / (p.f_max * p.f_max));
+    let fsde_p = [
+        d / p.f_max * ss * w + d * dss_dfmax * w,
+        -d / p.l_ce_opt * ss * w + sde(fce_p[1], fpee_p[1], 0.0),
+        0.0,
+    ];
+    let mut by_params = ParamPartials {
+        dv: [0.0; 3],
+        df: [0.0; 3],
+        outputs: OutputPartials {
+            q: [0.0, -lr * q_l, 0.0],
+            f_isom: [0.0, -lr * fi_l, 0.0],
+            f_pee: fpee_p,
+            f_see: fsee_p,
+            l_see: [0.0; 3],
+            f_ce: [0.0; 3],
+            f_sde: [0.0; 3],
+        },
+    };
+    for k in 0..3 {
+        let r_p = fsee_p[k] + fsde_p[k] - fce_p[k] - fpee_p[k];
+        let dv_p = -r_p / r_v;
+        by_params.dv[k] = dv_p;
+        by_params.df[k] = fsee_p[k] + fsde_p[k] + fsde_v * dv_p;
+        by_params.outputs.f_ce[k] = fce_p[k] + fce_v * dv_p;
+        by_params.outputs.f_sde[k] = fsde_p[k] + fsde_v * dv_p;
+    }
     MuscleJacobian {
         branch,
         v_ce: v,
@@ -256,5 +329,6 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
             f_ce: d_fce,
             f_sde: d_fsde,
         },
+        by_params,
     }
 }
