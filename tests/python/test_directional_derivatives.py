@@ -138,3 +138,73 @@ def test_fmpy_fmi3_adjoint_is_the_transpose(model_id):
     finally:
         fmu.terminate()
         fmu.freeInstance()
+
+
+MUSCLE_PARAMETERS = ["F_max", "l_CE_opt", "l_SEE0"]
+
+
+def test_fmpy_fmi3_cosimulation_derivatives_by_the_muscle_parameters():
+    """FMI 3.0 co-simulation through fmpy's FMU3Slave: the outputs' derivatives by F_max,
+    l_CE_opt and l_SEE0 at the start against central differences between instances whose
+    parameter was set apart. The start state is given (init_equilibrium = false: l_CE_start,
+    gamma_start), so it does not move with the parameters and the difference is the partial at
+    fixed states and inputs that the FMU returns."""
+    from fmpy.fmi3 import FMU3Slave
+    path = FMU_DIR / "fmi3" / "muscle.fmu"
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipped = extract(str(path))
+    start = [("l_CE_start", 0.095), ("gamma_start", 0.8), ("u", 0.3), ("l_MTC", 0.335),
+             ("v_MTC", -0.1)]
+    outputs = [v for v in md.modelVariables if v.causality == "output" and v.type == "Float64"]
+    unknowns = [v.valueReference for v in outputs]
+    knowns = [vr[n] for n in MUSCLE_PARAMETERS]
+
+    def opened(changes):
+        fmu = FMU3Slave(guid=md.instantiationToken, unzipDirectory=unzipped,
+                        modelIdentifier=md.coSimulation.modelIdentifier, instanceName="p")
+        fmu.instantiate()
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.setBoolean([vr["init_equilibrium"]], [False])
+        for name, value in start + changes:
+            fmu.setFloat64([vr[name]], [value])
+        fmu.exitInitializationMode()
+        return fmu
+
+    def closed(fmu):
+        fmu.terminate()
+        fmu.freeInstance()
+
+    fmu = opened([])
+    try:
+        base = fmu.getFloat64(knowns)
+        jac = np.array([fmu.getDirectionalDerivative(unknowns, knowns, list(np.eye(3)[k]))
+                        for k in range(3)]).T
+        rows = np.array([fmu.getAdjointDerivative(unknowns, knowns,
+                                                  list(np.eye(len(unknowns))[r]),
+                                                  nSensitivity=3)
+                         for r in range(len(unknowns))])
+        assert np.array_equal(rows, jac)
+    finally:
+        closed(fmu)
+
+    def values(name, value):
+        f = opened([(name, value)])
+        try:
+            return np.array(f.getFloat64(unknowns))
+        finally:
+            closed(f)
+
+    worst = 0.0
+    for k, name in enumerate(MUSCLE_PARAMETERS):
+        h = 1e-4 * base[k]
+        d1 = (values(name, base[k] + h) - values(name, base[k] - h)) / (2 * h)
+        d2 = (values(name, base[k] + h / 2) - values(name, base[k] - h / 2)) / h
+        fd = (4 * d2 - d1) / 3
+        an = jac[:, k]
+        rel = np.abs(an - fd) / np.maximum(np.maximum(np.abs(an), np.abs(fd)), 1e-6)
+        assert rel.max() <= 1e-6, (name, an, fd)
+        assert np.abs(an).max() > 0, name
+        worst = max(worst, rel.max())
+    print(f"muscle FMI 3.0 co-simulation: derivatives by {MUSCLE_PARAMETERS} vs central "
+          f"differences, max rel {worst:.1e}")
