@@ -482,8 +482,8 @@ fn no_binary_imports_an_elementary_function_of_the_c_library() {
 
 /// Every binary under 1 MB (10^6 bytes): the .so, the .dll, and each architecture of the
 /// universal2 .dylib (x86_64 and arm64, each a binary of its own; FMI 3.0 ships them in separate
-/// folders). The universal2 file holds the two, under 1.3 MB (1.21 MB at most since every binary
-/// also has the FMI 2.0 Model Exchange functions). Every .fmu under 3 MB.
+/// folders). The universal2 file holds the two, under 1.4 MB (the muscle's, the largest: 1.31 MB
+/// with its derivatives by parameters, 675 kB + 606 kB). Every .fmu under 3 MB.
 #[test]
 fn binaries_and_fmus_are_small() {
     for id in fmus() {
@@ -495,7 +495,7 @@ fn binaries_and_fmus_are_small() {
                 platforms += 1;
                 let slices = if name.ends_with(".dylib") {
                     assert!(
-                        bytes.len() < 1_300_000,
+                        bytes.len() < 1_400_000,
                         "{id}.fmu: {name} has {} bytes",
                         bytes.len()
                     );

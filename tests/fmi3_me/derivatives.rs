@@ -198,8 +198,10 @@ fn muscle_at<'a>(fmu: &'a Fmu3, params: &[(&str, f64)], x: Option<&[f64]>) -> I<
 /// inputs) against central differences between instances whose parameter was set apart (steps
 /// 1e-4 and 5e-5 relative, Richardson-extrapolated), 1e-6 relative, at three states on both
 /// branches; fmi3GetAdjointDerivative by them is the transpose; the union of the non-zero
-/// entries is the ModelStructure's dependencies on the parameters; in Initialization Mode, and
-/// in FMI 2.0 (tests/directional_derivatives.rs), a parameter is refused.
+/// entries is the ModelStructure's dependencies on the parameters (FMI 2.0 refuses them there,
+/// tests/directional_derivatives.rs). In Initialization Mode the InitialUnknowns' derivatives
+/// by u, l_MTC, v_MTC and the three parameters are total through the initial equilibrium:
+/// against instances initialized with the known moved, 1e-6 relative; a state is no known there.
 #[test]
 fn muscle_derivatives_by_parameters_match_central_differences() {
     let fmu = load("muscle");
@@ -279,21 +281,59 @@ fn muscle_derivatives_by_parameters_match_central_differences() {
         }
     }
     eprintln!("muscle, FMI 3.0: derivatives by F_max, l_CE_opt, l_SEE0 within {worst:e} of central differences");
-    // Initialization Mode: the InitialUnknowns' derivatives by a parameter are not provided.
-    let i = I::me(&fmu);
-    assert_eq!(i.init(), OK);
+    // Initialization Mode: the InitialUnknowns by the inputs and the parameters, total through
+    // the initial equilibrium, against instances initialized with the known moved.
+    let knowns = ["u", "l_MTC", "v_MTC", "F_max", "l_CE_opt", "l_SEE0"];
+    let kr: Vec<u32> = knowns.iter().map(|n| fmu.vr(n)).collect();
+    let initializing = |moved: Option<(&str, f64)>| {
+        let i = I::me(&fmu);
+        assert_eq!(i.init(), OK);
+        for (name, value) in [("u", 0.6), ("l_MTC", 0.34), ("v_MTC", 0.05)] {
+            assert_eq!(i.set(name, value), OK);
+        }
+        if let Some((name, value)) = moved {
+            assert_eq!(i.set(name, value), OK);
+        }
+        i
+    };
+    let i = initializing(None);
+    let k0: Vec<f64> = knowns.iter().map(|n| i.get(n)).collect();
+    let mut worst_init = 0.0_f64;
+    for (k, name) in knowns.iter().enumerate() {
+        let mut seed = vec![0.0; kr.len()];
+        seed[k] = 1.0;
+        let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &kr, &seed, z.len());
+        assert_eq!(s, OK, "{name}: {:?}", i.sink.take());
+        let at = |d: f64| -> Vec<f64> {
+            let m = initializing(Some((name, k0[k] + d)));
+            z.iter().map(|(n, _)| m.get(n)).collect()
+        };
+        let h = 1e-4 * k0[k].abs();
+        let (a, b, a2, b2) = (at(h), at(-h), at(h / 2.0), at(-h / 2.0));
+        for (r, (zn, _)) in z.iter().enumerate() {
+            let fd = (4.0 * (a2[r] - b2[r]) / h - (a[r] - b[r]) / (2.0 * h)) / 3.0;
+            let rel = (fd - col[r]).abs() / fd.abs().max(col[r].abs()).max(1e-6);
+            assert!(
+                rel <= 1e-6,
+                "initial d {zn} / d {name}: analytic {}, central difference {fd}",
+                col[r]
+            );
+            worst_init = worst_init.max(rel);
+        }
+    }
+    eprintln!(
+        "muscle, FMI 3.0 Initialization Mode: by inputs and parameters within {worst_init:e}"
+    );
+    // A state is no known in Initialization Mode (l_CE is an initial unknown there).
     let (s, _) = call(
         &i,
         "fmi3GetDirectionalDerivative",
         &zr,
-        &p[..1],
+        &[fmu.vr("l_CE")],
         &[1.0],
         z.len(),
     );
     assert_eq!(s, ERROR);
     let m = i.last_msg();
-    assert!(
-        m.contains("F_max") && m.contains("Initialization Mode"),
-        "{m}"
-    );
+    assert!(m.contains("(l_CE) is no known"), "{m}");
 }

@@ -30,12 +30,14 @@ use fmi_export::{Causality::*, FmuModel, Log, ModelError, StepOutcome, Values, V
 use hill_physics::muscle::{
     self as phys, MuscleError, MuscleEvents, MuscleInputs, MuscleOutputs, MuscleParams,
 };
-use hill_physics::jacobian::Jacobian;
 use hill_physics::ode::Tolerance;
 use hold::Hold;
+use jacobian::{INITIAL_KIN, INITIAL_LEN, LGLV_P};
+pub use jacobian::{INITIAL_KNOWNS, INITIAL_UNKNOWNS, JACOBIAN_KNOWNS, JACOBIAN_UNKNOWNS};
 use serde::{Deserialize, Serialize};
 
 mod hold;
+mod jacobian;
 
 const INF: f64 = f64::INFINITY;
 
@@ -374,79 +376,6 @@ impl Muscle {
     }
 }
 
-/// The knowns of [`Muscle::jacobian`]: the continuous states, the Real inputs (a_MTC, the
-/// acceleration of the co-simulation's input hold, moves nothing at the instant it is set, so its
-/// column is 0) and the main parameters F_max, l_CE,opt and l_SEE,0 (at fixed states and inputs;
-/// FMI 3.0 only, [`fmi_export::Partials`]).
-pub const JACOBIAN_KNOWNS: [&str; 9] = [
-    "l_CE", "gamma", "u", "l_MTC", "v_MTC", "a_MTC", "F_max", "l_CE_opt", "l_SEE0",
-];
-/// The unknowns of [`Muscle::jacobian`]: the state derivatives (v_CE, an output too, and
-/// der(gamma)) and the other Real outputs.
-pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
-    "v_CE",
-    "der(gamma)",
-    "F_MTC",
-    "l_CE",
-    "q",
-    "gamma",
-    "F_SEE",
-    "F_PEE",
-    "F_CE",
-    "F_SDE",
-    "F_isom",
-    "l_SEE",
-];
-
-/// The four kinematic knowns of [`phys::partials`] (l_CE, gamma, l_MTC, v_MTC) and its three
-/// parameters (F_max, l_CE,opt, l_SEE,0): the row of an unknown that depends on all of them.
-const LGLV_P: &[&str] = &["l_CE", "gamma", "l_MTC", "v_MTC", "F_max", "l_CE_opt", "l_SEE0"];
-
-impl Muscle {
-    /// The Jacobian of the state derivatives and the Real outputs by the states and the Real
-    /// inputs at the current state for `inputs`, from the analytic partials of the laws
-    /// ([`phys::partials::jacobian`]: the force balance (M8)-(M10) by the implicit function
-    /// theorem, Hatze's (M11), (M12), the element forces (M1)-(M7)) on the branch of the
-    /// force-velocity relation that the evaluation takes there ([`phys::solve_v_ce`]: at the
-    /// kink v_CE = 0, the concentric one). `None` before initialization.
-    pub fn jacobian(&self, inputs: &MuscleInputs) -> Option<Jacobian<12, 9>> {
-        let m = self.m.as_ref()?;
-        let p = &m.p;
-        let (l_ce, gamma) = (m.s.l_ce, m.s.gamma);
-        let q = phys::q_hatze(p, gamma, l_ce);
-        let lf = phys::LengthForces::new(p, l_ce, inputs.l_mtc);
-        let branch = phys::solve_v_ce(p, l_ce, q, &lf, inputs.v_mtc).branch;
-        let pt = phys::partials::MusclePoint {
-            l_ce,
-            gamma,
-            l_mtc: inputs.l_mtc,
-            v_mtc: inputs.v_mtc,
-        };
-        let jm = phys::partials::jacobian(p, &pt, branch);
-        // (l_CE, gamma, l_MTC, v_MTC) and (F_max, l_CE_opt, l_SEE0) -> the knowns' order.
-        let cols = |z: [f64; 4], q: [f64; 3]| [z[0], z[1], 0.0, z[2], z[3], 0.0, q[0], q[1], q[2]];
-        let (dg_du, dg_dgamma) = phys::gamma_dot_partials(p);
-        let (o, po) = (&jm.outputs, &jm.by_params.outputs);
-        let none = [0.0; 3];
-        let mut j = Jacobian::zeros(JACOBIAN_UNKNOWNS, JACOBIAN_KNOWNS);
-        j.d = [
-            cols(jm.dv, jm.by_params.dv),
-            [0.0, dg_dgamma, dg_du, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            cols(jm.df, jm.by_params.df),
-            cols([1.0, 0.0, 0.0, 0.0], none),
-            cols(o.q, po.q),
-            cols([0.0, 1.0, 0.0, 0.0], none),
-            cols(o.f_see, po.f_see),
-            cols(o.f_pee, po.f_pee),
-            cols(o.f_ce, po.f_ce),
-            cols(o.f_sde, po.f_sde),
-            cols(o.f_isom, po.f_isom),
-            cols(o.l_see, po.l_see),
-        ];
-        Some(j)
-    }
-}
-
 impl FmuModel for Muscle {
     const MODEL_IDENTIFIER: &'static str = "muscle";
     const DESCRIPTION: &'static str =
@@ -632,6 +561,39 @@ impl FmuModel for Muscle {
             .jacobian(&inputs)
             .ok_or_else(|| ModelError::Error("the muscle is not initialized".into()))?;
         if let Some(spec) = Self::PARTIALS {
+            crate::fill_partials(&j, &spec, d);
+        }
+        Ok(())
+    }
+
+    /// Initialization Mode: the InitialUnknowns by the inputs and F_max, l_CE,opt, l_SEE,0,
+    /// total through the initial state ([`Muscle::initial_jacobian`]). The pattern is the union
+    /// over the initialization options: through the equilibrium every length and force moves
+    /// with u (gamma_start_is_u), l_MTC and the parameters, the velocity-dependent ones also
+    /// with v_MTC; gamma and der(gamma) only with u.
+    const INITIAL_PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
+        unknowns: &[
+            ("v_CE", INITIAL_KIN),
+            ("der(gamma)", &["u"]),
+            ("F_MTC", INITIAL_KIN),
+            ("l_CE", INITIAL_LEN),
+            ("q", INITIAL_LEN),
+            ("gamma", &["u"]),
+            ("F_SEE", INITIAL_LEN),
+            ("F_PEE", INITIAL_LEN),
+            ("F_CE", INITIAL_KIN),
+            ("F_SDE", INITIAL_KIN),
+            ("F_isom", INITIAL_LEN),
+            ("l_SEE", INITIAL_LEN),
+        ],
+        knowns: &INITIAL_KNOWNS,
+    });
+
+    fn initial_partials(&self, v: &Values, _t: f64, d: &mut [f64]) -> Result<(), ModelError> {
+        let j = self
+            .initial_jacobian(v)
+            .ok_or_else(|| ModelError::Error("the muscle is not initialized".into()))?;
+        if let Some(spec) = Self::INITIAL_PARTIALS {
             crate::fill_partials(&j, &spec, d);
         }
         Ok(())

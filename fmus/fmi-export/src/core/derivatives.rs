@@ -13,11 +13,11 @@
 //! A model may also declare parameters among its knowns (the muscle's F_max, l_CE_opt, l_SEE0):
 //! partials at fixed states and inputs, which FMI 3.0 allows outside Initialization Mode (its
 //! knowns of the `<Output>` and `<ContinuousStateDerivative>` dependencies include the
-//! parameters, [`Version::parameters_are_knowns`]). FMI 2.0 does not see them (its knowns are the
-//! states and inputs, the error is as for any other variable), and FMI 3.0 refuses them in
-//! Initialization Mode: there the unknowns are the InitialUnknowns, whose initial state is itself
-//! a function of the parameters (the muscle's equilibrium), and that total derivative is not
-//! provided.
+//! parameters, [`Version::parameters_are_knowns`]); FMI 2.0 does not see them there (its knowns
+//! are the states and inputs, the error is as for any other variable). In Initialization Mode the
+//! unknowns are the InitialUnknowns and the knowns the inputs and parameters, in both versions: a
+//! model with [`FmuModel::INITIAL_PARTIALS`] answers there with the derivatives total through its
+//! initialization; one without answers as after it and refuses parameters.
 //!
 //! The guard is that of every function ([`with_in`]: pointer, call-order state, panics caught,
 //! status escalation). A value reference that is unknown, of another type or not among the
@@ -103,7 +103,13 @@ pub unsafe fn derivative_in<M: FmuModel>(
     n_sens: usize,
 ) -> fmiStatus {
     let f = |inst: &mut Instance<M>| {
-        let Some(spec) = M::PARTIALS else {
+        let initialization = inst.run.state & INITIALIZATION_MODE != 0;
+        let initial = if initialization {
+            M::INITIAL_PARTIALS
+        } else {
+            None
+        };
+        let Some(spec) = initial.or(M::PARTIALS) else {
             inst.core
                 .error(&format!("{func}: not supported ({why_unsupported})."));
             return fmiError;
@@ -152,8 +158,9 @@ pub unsafe fn derivative_in<M: FmuModel>(
             |n| spec.row(n),
             &names(&mut spec.unknowns.iter().map(|u| u.0)),
         );
-        // FMI 2.0 does not see the parameters among the knowns.
-        let visible = |n: &str| v.parameters_are_knowns || !is_parameter::<M>(n);
+        // Outside Initialization Mode, FMI 2.0 does not see the parameters among the knowns.
+        let visible =
+            |n: &str| initial.is_some() || v.parameters_are_knowns || !is_parameter::<M>(n);
         let cols = resolve::<M>(
             v,
             knowns,
@@ -168,15 +175,13 @@ pub unsafe fn derivative_in<M: FmuModel>(
                 return fmiError;
             }
         };
-        let initialization = inst.run.state & INITIALIZATION_MODE != 0;
-        if let Some(j) = cols.iter().find(|&&j| is_parameter::<M>(spec.knowns[j])) {
-            if initialization {
-                inst.core.error(&format!(
-                    "{func}: the derivatives by the parameter {} are those at fixed states (Event, Continuous-Time and Step Mode); in Initialization Mode the initial state depends on it and that derivative is not provided.",
-                    spec.knowns[*j]
-                ));
-                return fmiError;
-            }
+        let parameter = cols.iter().find(|&&j| is_parameter::<M>(spec.knowns[j]));
+        if let (true, None, Some(j)) = (initialization, initial, parameter) {
+            inst.core.error(&format!(
+                "{func}: the derivatives by the parameter {} are those at fixed states (Event, Continuous-Time and Step Mode); in Initialization Mode the initial state depends on it and that derivative is not provided.",
+                spec.knowns[*j]
+            ));
+            return fmiError;
         }
         let s = refresh(inst, func);
         if s > fmiWarning {
@@ -185,7 +190,12 @@ pub unsafe fn derivative_in<M: FmuModel>(
         let nk = spec.knowns.len();
         let mut jac = vec![0.0; spec.unknowns.len() * nk];
         let run = &mut inst.run;
-        if let Err(e) = run.model.partials(&run.values, run.time, inst.me, &mut jac) {
+        let computed = if initial.is_some() {
+            run.model.initial_partials(&run.values, run.time, &mut jac)
+        } else {
+            run.model.partials(&run.values, run.time, inst.me, &mut jac)
+        };
+        if let Err(e) = computed {
             return model_status(inst, func, e).max(s);
         }
         if let Some(i) = jac.iter().position(|x| !x.is_finite()) {

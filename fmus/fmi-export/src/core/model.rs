@@ -159,4 +159,21 @@ pub trait FmuModel: Clone + Serialize + DeserializeOwned + 'static {
     ) -> Result<(), ModelError> {
         Err(ModelError::Error("no partial derivatives".into()))
     }
+
+    /// The partial derivatives in Initialization Mode (FMI 2.0, section 2.1.9; FMI 3.0, section
+    /// 2.2.12): the unknowns are Real InitialUnknowns, the knowns inputs and `initial="exact"`
+    /// parameters, and the derivatives are total through [`FmuModel::initialize`] (the muscle's
+    /// initial CE length moves with them, by its equilibrium). `Some`: the derivative functions
+    /// answer from [`FmuModel::initial_partials`] in Initialization Mode, in both versions.
+    /// `None` (the default): they answer there as after it ([`FmuModel::PARTIALS`] at the
+    /// initialized state), without parameters.
+    const INITIAL_PARTIALS: Option<Partials> = None;
+
+    /// The Jacobian of [`FmuModel::INITIAL_PARTIALS`] for the values `v` at the start time `t`,
+    /// after the initialization that computed the outputs, row-major into `d`.
+    fn initial_partials(&self, _v: &Values, _t: f64, _d: &mut [f64]) -> Result<(), ModelError> {
+        Err(ModelError::Error(
+            "no partial derivatives in Initialization Mode".into(),
+        ))
+    }
 }

@@ -468,5 +468,38 @@ pub fn partials_problems<M: FmuModel>() -> Vec<String> {
             p.push(format!("partials: unknown {n} is no variable"));
         }
     }
+    p.extend(initial_partials_problems::<M>());
+    p
+}
+
+/// The problems of [`FmuModel::INITIAL_PARTIALS`]: a known that is no Real input or Real
+/// parameter (the knowns of Initialization Mode), an unknown that is no Real InitialUnknown.
+fn initial_partials_problems<M: FmuModel>() -> Vec<String> {
+    let Some(parts) = M::INITIAL_PARTIALS else {
+        return Vec::new();
+    };
+    let mut p = parts.problems();
+    let real = |n: &str, ok: &dyn Fn(&VarDef) -> bool| {
+        M::VARIABLES
+            .iter()
+            .any(|d| d.name == n && matches!(d.kind, Kind::Real { .. }) && ok(d))
+    };
+    for k in parts.knowns {
+        if !real(k, &|d| {
+            matches!(d.causality, Causality::Input | Causality::Parameter)
+        }) {
+            p.push(format!(
+                "initial partials: known {k} is no Real input or parameter"
+            ));
+        }
+    }
+    let initial: Vec<usize> = me_initial_unknowns::<M>().iter().map(|u| u.index).collect();
+    for (n, _) in parts.unknowns {
+        if !index_of::<M>(n).is_some_and(|i| initial.contains(&i)) || !real(n, &|_| true) {
+            p.push(format!(
+                "initial partials: unknown {n} is no Real InitialUnknown"
+            ));
+        }
+    }
     p
 }

@@ -332,3 +332,43 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
         by_params,
     }
 }
+
+/// The partials of the static equilibrium's residual S = F_SEE(l_MTC - l_CE) - q F_max F_isom -
+/// F_PEE ([`super::equilibrium_residual`], v_CE = v_MTC = 0) at (`gamma`, `l_mtc`, `l_ce`): what
+/// the initial CE length's sensitivity dl_CE,0/dz = -(dS/dz) / (dS/dl_CE) needs (implicit
+/// function theorem on S(l_CE,0) = 0). The parameters' columns by the scalings of the module doc.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EquilibriumPartials {
+    /// dS / d(l_CE, gamma, l_MTC) (N/m, N, N/m).
+    pub by_state: [f64; 3],
+    /// dS / d(F_max, l_CE,opt, l_SEE,0) (index constants [`F_MAX`], [`L_CE_OPT`], [`L_SEE0`]).
+    pub by_params: [f64; 3],
+}
+
+/// [`EquilibriumPartials`] at (`gamma`, `l_mtc`, `l_ce`).
+pub fn equilibrium_partials(
+    p: &ValidParams,
+    gamma: f64,
+    l_mtc: f64,
+    l_ce: f64,
+) -> EquilibriumPartials {
+    let q = q_hatze(p, gamma, l_ce);
+    let fi = f_isom(p, l_ce);
+    let (q_g, q_l) = q_slopes(p, gamma, l_ce);
+    let fi_l = f_isom_slope(p, l_ce);
+    let fpee_l = f_pee_slope(p, l_ce);
+    let s = if l_mtc >= l_ce { 1.0 } else { -1.0 };
+    let l_see = l_see(l_mtc, l_ce);
+    let k_see = f_see_slope(p, l_see);
+    // The CE and PEE part C = q F_max F_isom + F_PEE, a function of l_CE / l_CE,opt (and of
+    // F_max linearly): dC/dl_CE,opt = -(l_CE / l_CE,opt) dC/dl_CE.
+    let c_l = p.f_max * (q_l * fi + q * fi_l) + fpee_l;
+    EquilibriumPartials {
+        by_state: [-s * k_see - c_l, -p.f_max * q_g * fi, s * k_see],
+        by_params: [
+            -q * fi - f_pee(p, l_ce) / p.f_max,
+            l_ce / p.l_ce_opt * c_l,
+            -(l_see / p.l_see0) * k_see,
+        ],
+    }
+}

@@ -323,3 +323,69 @@ fn pow_nu_matches_powf() {
         );
     }
 }
+
+/// The equilibrium partials ([`partials::equilibrium_partials`]) give the initial CE length's
+/// sensitivity -(dS/dz)/(dS/dl_CE) by gamma, l_MTC, F_max, l_CE,opt and l_SEE,0: against central
+/// differences of the re-solved equilibrium ([`equilibrium_l_ce`], bisection to rounding level)
+/// with the parameter or input moved, 1e-6 relative, at three activations.
+#[test]
+fn equilibrium_sensitivity_matches_resolved_equilibria() {
+    let base = MuscleParams::default();
+    let l0 = |m: &MuscleParams, gamma: f64, l_mtc: f64| {
+        equilibrium_l_ce(&m.validate().unwrap(), gamma, l_mtc).unwrap()
+    };
+    for (gamma, l_mtc) in [(0.05, 0.33), (0.3, 0.34), (0.9, 0.345)] {
+        let p = base.validate().unwrap();
+        let l_ce = l0(&base, gamma, l_mtc);
+        let e = partials::equilibrium_partials(&p, gamma, l_mtc, l_ce);
+        let s_l = e.by_state[0];
+        // (analytic, central difference) per known.
+        let fd = |f: &dyn Fn(f64) -> f64, x: f64| {
+            let h = 1e-4 * x;
+            let d1 = (f(x + h) - f(x - h)) / (2.0 * h);
+            let d2 = (f(x + h / 2.0) - f(x - h / 2.0)) / h;
+            (4.0 * d2 - d1) / 3.0
+        };
+        let with = |set: fn(&mut MuscleParams, f64)| {
+            move |x: f64| {
+                let mut m = base;
+                set(&mut m, x);
+                l0(&m, gamma, l_mtc)
+            }
+        };
+        let cases: [(&str, f64, f64); 5] = [
+            (
+                "gamma",
+                -e.by_state[1] / s_l,
+                fd(&|g| l0(&base, g, l_mtc), gamma),
+            ),
+            (
+                "l_MTC",
+                -e.by_state[2] / s_l,
+                fd(&|l| l0(&base, gamma, l), l_mtc),
+            ),
+            (
+                "F_max",
+                -e.by_params[partials::F_MAX] / s_l,
+                fd(&with(|m, x| m.f_max = x), base.f_max),
+            ),
+            (
+                "l_CE_opt",
+                -e.by_params[partials::L_CE_OPT] / s_l,
+                fd(&with(|m, x| m.l_ce_opt = x), base.l_ce_opt),
+            ),
+            (
+                "l_SEE0",
+                -e.by_params[partials::L_SEE0] / s_l,
+                fd(&with(|m, x| m.l_see0 = x), base.l_see0),
+            ),
+        ];
+        for (name, an, num) in cases {
+            let r = (an - num).abs() / an.abs().max(num.abs()).max(1e-12);
+            assert!(
+                r <= 1e-6,
+                "gamma {gamma}: dl_CE,0/d{name}: {an} vs {num} ({r:e})"
+            );
+        }
+    }
+}
