@@ -233,7 +233,14 @@ impl<'a> I<'a> {
     }
     /// Instantiated -> Continuous-Time Mode with the start values.
     fn start(&self) {
+        self.start_with(&[]);
+    }
+    /// Instantiated -> Continuous-Time Mode, the Float64 values `sets` set in Initialization Mode.
+    fn start_with(&self, sets: &[(&str, f64)]) {
         assert_eq!(self.init(), OK);
+        for (name, value) in sets {
+            assert_eq!(self.set(name, *value), OK, "{name}");
+        }
         assert_eq!(
             self.call0("fmi3ExitInitializationMode"),
             OK,

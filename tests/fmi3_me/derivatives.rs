@@ -169,25 +169,23 @@ fn muscle_dependencies() -> std::collections::HashMap<u32, Vec<u32>> {
         .collect()
 }
 
+/// The Richardson-extrapolated central difference of `f` at `x` (steps 1e-4 |x| and half of it):
+/// error O(h^4), per component.
+fn central(f: impl Fn(f64) -> Vec<f64>, x: f64) -> Vec<f64> {
+    let h = 1e-4 * x.abs();
+    let (a, b, a2, b2) = (f(x + h), f(x - h), f(x + h / 2.0), f(x - h / 2.0));
+    (0..a.len())
+        .map(|r| (4.0 * (a2[r] - b2[r]) / h - (a[r] - b[r]) / (2.0 * h)) / 3.0)
+        .collect()
+}
+
 /// A muscle in Continuous-Time Mode with the parameters `params` set in Initialization Mode,
 /// the driven inputs of case 1 and the states `x` (`None`: those of its initialization).
 fn muscle_at<'a>(fmu: &'a Fmu3, params: &[(&str, f64)], x: Option<&[f64]>) -> I<'a> {
     let i = I::me(fmu);
-    assert_eq!(i.init(), OK);
-    for (name, value) in params {
-        assert_eq!(i.set(name, *value), OK, "{name}");
-    }
-    for (name, vals) in driven("muscle") {
-        assert_eq!(i.set(name, vals[1]), OK, "{name}");
-    }
-    assert_eq!(
-        i.call0("fmi3ExitInitializationMode"),
-        OK,
-        "{:?}",
-        i.sink.take()
-    );
-    assert_eq!(i.update(), (OK, false));
-    assert_eq!(i.call0("fmi3EnterContinuousTimeMode"), OK);
+    let inputs = driven("muscle").iter().map(|(name, vals)| (*name, vals[1]));
+    let sets: Vec<(&str, f64)> = params.iter().copied().chain(inputs).collect();
+    i.start_with(&sets);
     if let Some(x) = x {
         assert_eq!(i.set_x(x), OK);
     }
@@ -230,17 +228,12 @@ fn muscle_derivatives_by_parameters_match_central_differences() {
             seed[k] = 1.0;
             let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &p, &seed, z.len());
             assert_eq!(s, OK, "{name}: {:?}", i.sink.take());
-            let outputs = |d: f64| -> Vec<f64> {
-                let m = muscle_at(&fmu, &[(name, p0[k] + d)], Some(&x));
+            let outputs = |value: f64| -> Vec<f64> {
+                let m = muscle_at(&fmu, &[(name, value)], Some(&x));
                 z.iter().map(|(n, _)| m.get(n)).collect()
             };
-            let h = 1e-4 * p0[k];
-            let (a, b) = (outputs(h), outputs(-h));
-            let (a2, b2) = (outputs(h / 2.0), outputs(-h / 2.0));
-            for (r, (zn, _)) in z.iter().enumerate() {
-                let d1 = (a[r] - b[r]) / (2.0 * h);
-                let d2 = (a2[r] - b2[r]) / h;
-                let fd = (4.0 * d2 - d1) / 3.0;
+            let fds = central(outputs, p0[k]);
+            for (r, ((zn, _), &fd)) in z.iter().zip(&fds).enumerate() {
                 let an = col[r];
                 let rel = (fd - an).abs() / fd.abs().max(an.abs()).max(1e-6);
                 assert!(
@@ -304,14 +297,11 @@ fn muscle_derivatives_by_parameters_match_central_differences() {
         seed[k] = 1.0;
         let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &kr, &seed, z.len());
         assert_eq!(s, OK, "{name}: {:?}", i.sink.take());
-        let at = |d: f64| -> Vec<f64> {
-            let m = initializing(Some((name, k0[k] + d)));
+        let at = |value: f64| -> Vec<f64> {
+            let m = initializing(Some((name, value)));
             z.iter().map(|(n, _)| m.get(n)).collect()
         };
-        let h = 1e-4 * k0[k].abs();
-        let (a, b, a2, b2) = (at(h), at(-h), at(h / 2.0), at(-h / 2.0));
-        for (r, (zn, _)) in z.iter().enumerate() {
-            let fd = (4.0 * (a2[r] - b2[r]) / h - (a[r] - b[r]) / (2.0 * h)) / 3.0;
+        for (r, ((zn, _), &fd)) in z.iter().zip(&central(at, k0[k])).enumerate() {
             let rel = (fd - col[r]).abs() / fd.abs().max(col[r].abs()).max(1e-6);
             assert!(
                 rel <= 1e-6,
