@@ -197,9 +197,7 @@ fn muscle_at<'a>(fmu: &'a Fmu3, params: &[(&str, f64)], x: Option<&[f64]>) -> I<
 /// 1e-4 and 5e-5 relative, Richardson-extrapolated), 1e-6 relative, at three states on both
 /// branches; fmi3GetAdjointDerivative by them is the transpose; the union of the non-zero
 /// entries is the ModelStructure's dependencies on the parameters (FMI 2.0 refuses them there,
-/// tests/directional_derivatives.rs). In Initialization Mode the InitialUnknowns' derivatives
-/// by u, l_MTC, v_MTC and the three parameters are total through the initial equilibrium:
-/// against instances initialized with the known moved, 1e-6 relative; a state is no known there.
+/// tests/directional_derivatives.rs).
 #[test]
 fn muscle_derivatives_by_parameters_match_central_differences() {
     let fmu = load("muscle");
@@ -274,56 +272,90 @@ fn muscle_derivatives_by_parameters_match_central_differences() {
         }
     }
     eprintln!("muscle, FMI 3.0: derivatives by F_max, l_CE_opt, l_SEE0 within {worst:e} of central differences");
-    // Initialization Mode: the InitialUnknowns by the inputs and the parameters, total through
-    // the initial equilibrium, against instances initialized with the known moved.
-    let knowns = ["u", "l_MTC", "v_MTC", "F_max", "l_CE_opt", "l_SEE0"];
-    let kr: Vec<u32> = knowns.iter().map(|n| fmu.vr(n)).collect();
-    let initializing = |moved: Option<(&str, f64)>| {
-        let i = I::me(&fmu);
-        assert_eq!(i.init(), OK);
-        for (name, value) in [("u", 0.6), ("l_MTC", 0.34), ("v_MTC", 0.05)] {
-            assert_eq!(i.set(name, value), OK);
-        }
-        if let Some((name, value)) = moved {
-            assert_eq!(i.set(name, value), OK);
-        }
-        i
-    };
-    let i = initializing(None);
-    let k0: Vec<f64> = knowns.iter().map(|n| i.get(n)).collect();
-    let mut worst_init = 0.0_f64;
-    for (k, name) in knowns.iter().enumerate() {
-        let mut seed = vec![0.0; kr.len()];
-        seed[k] = 1.0;
-        let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &kr, &seed, z.len());
-        assert_eq!(s, OK, "{name}: {:?}", i.sink.take());
-        let at = |value: f64| -> Vec<f64> {
-            let m = initializing(Some((name, value)));
-            z.iter().map(|(n, _)| m.get(n)).collect()
-        };
-        for (r, ((zn, _), &fd)) in z.iter().zip(&central(at, k0[k])).enumerate() {
-            let rel = (fd - col[r]).abs() / fd.abs().max(col[r].abs()).max(1e-6);
-            assert!(
-                rel <= 1e-6,
-                "initial d {zn} / d {name}: analytic {}, central difference {fd}",
-                col[r]
-            );
-            worst_init = worst_init.max(rel);
-        }
+}
+
+/// The knowns of each FMU's derivatives in Initialization Mode: its Real inputs (and the
+/// muscle's three parameters), with the values set before the initialization.
+fn initial_knowns(id: &str) -> Vec<(&'static str, f64)> {
+    let mut k: Vec<(&str, f64)> = driven(id).iter().map(|(n, v)| (*n, v[1])).collect();
+    match id {
+        "muscle" => k.extend([
+            ("v_MTC", 0.05),
+            ("F_max", 10000.0),
+            ("l_CE_opt", 0.1),
+            ("l_SEE0", 0.23),
+        ]),
+        "pendulum" => k.push(("F_extensor", 80.0)),
+        _ => {}
     }
-    eprintln!(
-        "muscle, FMI 3.0 Initialization Mode: by inputs and parameters within {worst_init:e}"
-    );
-    // A state is no known in Initialization Mode (l_CE is an initial unknown there).
-    let (s, _) = call(
-        &i,
-        "fmi3GetDirectionalDerivative",
-        &zr,
-        &[fmu.vr("l_CE")],
-        &[1.0],
-        z.len(),
-    );
-    assert_eq!(s, ERROR);
-    let m = i.last_msg();
-    assert!(m.contains("(l_CE) is no known"), "{m}");
+    k
+}
+
+/// Initialization Mode, every Model Exchange FMU: the InitialUnknowns' derivatives by the
+/// inputs (and the muscle's parameters) are total through the initial state (the muscle's
+/// equilibrium, the CE's released spring), against instances initialized with the known moved,
+/// 1e-6 relative; a state is no known there (it is an initial unknown).
+#[test]
+fn initialization_mode_derivatives_match_reinitialized_instances() {
+    for id in ME_FMUS {
+        let fmu = load(id);
+        let unknown = |v: &&(String, u32, String)| v.2 == "output" || v.0.starts_with("der(");
+        let z: Vec<(String, u32)> = fmu
+            .vars
+            .iter()
+            .filter(unknown)
+            .map(|v| (v.0.clone(), v.1))
+            .collect();
+        let zr: Vec<u32> = z.iter().map(|v| v.1).collect();
+        let knowns = initial_knowns(id);
+        let kr: Vec<u32> = knowns.iter().map(|(n, _)| fmu.vr(n)).collect();
+        let initializing = |moved: Option<(&str, f64)>| {
+            let i = I::me(&fmu);
+            assert_eq!(i.init(), OK);
+            for (name, value) in knowns.iter().copied().chain(moved) {
+                assert_eq!(i.set(name, value), OK, "{id}: {name}");
+            }
+            i
+        };
+        let i = initializing(None);
+        let mut worst = 0.0_f64;
+        for (k, (name, value)) in knowns.iter().enumerate() {
+            let mut seed = vec![0.0; kr.len()];
+            seed[k] = 1.0;
+            let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &kr, &seed, z.len());
+            assert_eq!(s, OK, "{id} {name}: {:?}", i.sink.take());
+            let at = |x: f64| -> Vec<f64> {
+                let m = initializing(Some((name, x)));
+                z.iter().map(|(n, _)| m.get(n)).collect()
+            };
+            for (r, ((zn, _), &fd)) in z.iter().zip(&central(at, *value)).enumerate() {
+                let rel = (fd - col[r]).abs() / fd.abs().max(col[r].abs()).max(1e-6);
+                assert!(
+                    rel <= 1e-6,
+                    "{id}: initial d {zn} / d {name}: analytic {}, central difference {fd}",
+                    col[r]
+                );
+                worst = worst.max(rel);
+            }
+        }
+        eprintln!(
+            "{id}, FMI 3.0 Initialization Mode: by {} knowns within {worst:e}",
+            knowns.len()
+        );
+        let state = fmu.vr(states(id)[0]);
+        let (s, _) = call(
+            &i,
+            "fmi3GetDirectionalDerivative",
+            &zr,
+            &[state],
+            &[1.0],
+            z.len(),
+        );
+        assert_eq!(s, ERROR, "{id}");
+        let m = i.last_msg();
+        assert!(
+            m.contains(&format!("({}) is no known", states(id)[0])),
+            "{id}: {m}"
+        );
+    }
 }

@@ -164,7 +164,33 @@ impl ContractileElement {
         ];
         Some(j)
     }
+
+    /// The Jacobian of the InitialUnknowns by the Real inputs in Initialization Mode, total
+    /// through the initial state: a released massless end on the spring starts at l_CE = l_AE +
+    /// l_SE0 + max(F_ext, 0) / k_SE, so dl_CE,0/dF_ext = 1/k_SE there (for F_ext > 0) and 0
+    /// otherwise; l_AE starts at its parameter. `None` with a load mass.
+    pub fn initial_jacobian(&self, v: &Values) -> Option<Jacobian<8, 2>> {
+        let j = self.jacobian(v)?;
+        let u = Self::inputs(v);
+        let p = &self.ce.p;
+        let released = !u.clamped && p.mode == SeMode::Spring && p.m_load <= 0.0;
+        let dl_ce = if released && u.f_ext > 0.0 {
+            1.0 / p.k_se
+        } else {
+            0.0
+        };
+        let mut t = Jacobian::zeros(JACOBIAN_UNKNOWNS, INITIAL_KNOWNS);
+        for (row, jr) in t.d.iter_mut().zip(&j.d) {
+            // Columns of JACOBIAN_KNOWNS: l_AE, l_CE, activation, F_ext.
+            *row = [jr[2], jr[3] + jr[1] * dl_ce];
+        }
+        Some(t)
+    }
 }
+
+/// The knowns of [`ContractileElement::initial_jacobian`] (Initialization Mode): the Real
+/// inputs.
+pub const INITIAL_KNOWNS: [&str; 2] = ["activation", "F_ext"];
 
 impl FmuModel for ContractileElement {
     const MODEL_IDENTIFIER: &'static str = "contractile_element";
@@ -248,6 +274,32 @@ impl FmuModel for ContractileElement {
         ],
         knowns: &JACOBIAN_KNOWNS,
     });
+
+    /// Initialization Mode: the InitialUnknowns by the inputs, the initial l_CE moving with
+    /// F_ext ([`ContractileElement::initial_jacobian`]).
+    const INITIAL_PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
+        unknowns: &[
+            ("v_AE", &INITIAL_KNOWNS),
+            ("v_CE", &INITIAL_KNOWNS),
+            ("F_CE", &INITIAL_KNOWNS),
+            ("l_CE", &["F_ext"]),
+            ("l_AE", &[]),
+            ("F_AE", &["activation"]),
+            ("F_PDE", &INITIAL_KNOWNS),
+            ("d_PDE", &INITIAL_KNOWNS),
+        ],
+        knowns: &INITIAL_KNOWNS,
+    });
+
+    fn initial_partials(&self, v: &Values, _t: f64, d: &mut [f64]) -> Result<(), ModelError> {
+        let j = self.initial_jacobian(v).ok_or_else(|| {
+            ModelError::Error("no partial derivatives with a load mass (m_load > 0)".into())
+        })?;
+        if let Some(spec) = Self::INITIAL_PARTIALS {
+            crate::fill_partials(&j, &spec, d);
+        }
+        Ok(())
+    }
 
     /// Both interfaces: the inputs as set (the outputs follow them at once).
     fn partials(
@@ -362,6 +414,27 @@ mod tests {
             .iter()
             .find(|d| d.name == name && matches!(d.kind, fmi_export::Kind::Real { .. }))
             .map_or(f64::NAN, |d| v.real[d.index as usize])
+    }
+
+    /// Initialization Mode: the InitialUnknowns by activation and F_ext, the initial l_CE moved
+    /// with F_ext where the end is released ([`ContractileElement::initial_jacobian`]), against
+    /// central differences between CEs initialized anew (both SE modes, clamped and released).
+    #[test]
+    fn initial_jacobian_matches_reinitializations() {
+        let mut worst = 0.0_f64;
+        for (mode, clamped) in [(1, true), (1, false), (0, true), (0, false)] {
+            let mut v = Values::start(VARIABLES);
+            v.integer[SE_MODE] = mode;
+            v.real[KAPPA_V] = 0.2;
+            v.boolean[CLAMPED] = clamped;
+            v.real[ACTIVATION] = 0.7;
+            v.real[F_EXT] = 6.0;
+            let context = format!("mode {mode} clamped {clamped}");
+            let r = crate::partials_check::check_initial::<ContractileElement>(&v, 1e-6, 1e-6, &context)
+                .unwrap();
+            worst = worst.max(r);
+        }
+        eprintln!("contractile_element, Initialization Mode: max relative deviation {worst:e}");
     }
 
     /// The Jacobian against central finite differences of the Model Exchange evaluation, in both

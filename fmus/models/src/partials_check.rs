@@ -137,3 +137,62 @@ pub fn assert_pattern<M: FmuModel>(measured: &[Measured]) {
         }
     }
 }
+
+/// Initialization Mode ([`FmuModel::INITIAL_PARTIALS`]): for the values `v` (inputs and
+/// parameters as set before the initialization), the Jacobian of a model initialized from them
+/// against central differences between models initialized anew with the known moved (steps 1e-4
+/// and 5e-5 of max(|known|, 1e-3), extrapolated) and evaluated as Model Exchange at the start,
+/// every entry within `tol` relative (of max(|fd|, |an|, `abs_floor`)); an entry outside the
+/// declared pattern is never non-zero. Panics with the entry otherwise; returns the largest
+/// deviation.
+pub fn check_initial<M: FmuModel>(
+    v: &Values,
+    tol: f64,
+    abs_floor: f64,
+    context: &str,
+) -> Result<f64, ModelError> {
+    let spec =
+        M::INITIAL_PARTIALS.ok_or_else(|| ModelError::Error("no initial partials".into()))?;
+    let initialized = |w: &mut Values| -> Result<M, ModelError> {
+        let mut m = M::new();
+        m.initialize(w, 0.0, &mut NullLog)?;
+        m.me_evaluate(w, 0.0, &mut NullLog)?;
+        Ok(m)
+    };
+    let mut w = v.clone();
+    let m = initialized(&mut w)?;
+    let nk = spec.knowns.len();
+    let mut jac = vec![0.0; spec.unknowns.len() * nk];
+    m.initial_partials(&w, 0.0, &mut jac)?;
+    let mut max_rel = 0.0_f64;
+    for (k, known) in spec.knowns.iter().enumerate() {
+        let base = v.real[real_index::<M>(known)];
+        let h = 1e-4 * base.abs().max(1e-3);
+        let at = |d: f64| -> Result<Vec<f64>, ModelError> {
+            let mut w = v.clone();
+            w.real[real_index::<M>(known)] = base + d;
+            initialized(&mut w)?;
+            Ok(spec
+                .unknowns
+                .iter()
+                .map(|(n, _)| real_value::<M>(&w, n))
+                .collect())
+        };
+        let (a, b, a2, b2) = (at(h)?, at(-h)?, at(h / 2.0)?, at(-h / 2.0)?);
+        for (r, (name, deps)) in spec.unknowns.iter().enumerate() {
+            let fd = (4.0 * (a2[r] - b2[r]) / h - (a[r] - b[r]) / (2.0 * h)) / 3.0;
+            let an = jac[r * nk + k];
+            let rel = (fd - an).abs() / fd.abs().max(an.abs()).max(abs_floor);
+            assert!(
+                rel <= tol,
+                "{context}: initial d {name} / d {known}: analytic {an}, central difference {fd} (rel {rel:e})"
+            );
+            assert!(
+                an == 0.0 || deps.contains(known),
+                "{context}: initial d {name} / d {known} = {an} is outside the declared pattern"
+            );
+            max_rel = max_rel.max(rel);
+        }
+    }
+    Ok(max_rel)
+}

@@ -167,6 +167,9 @@ pub const JACOBIAN_UNKNOWNS: [&str; 12] = [
 
 /// The knowns of the accelerations (der(omega), a_MTC_*): theta and the three inputs.
 const ACC: &[&str] = &["theta", "tau", "F_flexor", "F_extensor"];
+/// The knowns of the InitialUnknowns' derivatives (Initialization Mode): the Real inputs. The
+/// initial state is theta_start and omega = 0, which the inputs do not move.
+pub const INITIAL_KNOWNS: [&str; 3] = ["tau", "F_flexor", "F_extensor"];
 
 impl Pendulum {
     /// The Jacobian of the state derivatives and the Real outputs by the states and the inputs
@@ -315,6 +318,34 @@ impl FmuModel for Pendulum {
         ],
         knowns: &JACOBIAN_KNOWNS,
     });
+
+    /// Initialization Mode: the InitialUnknowns by the inputs. The initial state does not move
+    /// with them and the initialization takes them as set (also with `interpolate_inputs`), so
+    /// these are the input columns of [`Pendulum::jacobian`] in its Model Exchange form.
+    const INITIAL_PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
+        unknowns: &[
+            ("omega", &[]),
+            ("der(omega)", &INITIAL_KNOWNS),
+            ("theta", &[]),
+            ("alpha", &[]),
+            ("beta", &[]),
+            ("beta_dot", &[]),
+            ("l_MTC_flexor", &[]),
+            ("v_MTC_flexor", &[]),
+            ("l_MTC_extensor", &[]),
+            ("v_MTC_extensor", &[]),
+            ("a_MTC_flexor", &INITIAL_KNOWNS),
+            ("a_MTC_extensor", &INITIAL_KNOWNS),
+        ],
+        knowns: &INITIAL_KNOWNS,
+    });
+
+    fn initial_partials(&self, v: &Values, _t: f64, d: &mut [f64]) -> Result<(), ModelError> {
+        if let Some(spec) = Self::INITIAL_PARTIALS {
+            crate::fill_partials(&self.jacobian(v, true), &spec, d);
+        }
+        Ok(())
+    }
 
     /// Co-simulation with `interpolate_inputs`: the accelerations follow the inputs of the last
     /// step, so their partials by the inputs are 0 ([`Pendulum::jacobian`]).
@@ -476,6 +507,25 @@ mod tests {
         }
         eprintln!("pendulum: max relative deviation from central differences {worst:e}");
         crate::partials_check::assert_pattern::<Pendulum>(&measured);
+        Ok(())
+    }
+
+    /// Initialization Mode: the InitialUnknowns by the inputs against central differences
+    /// between pendulums initialized anew with the input moved, with and without
+    /// `interpolate_inputs`.
+    #[test]
+    fn initial_jacobian_matches_reinitializations() -> Result<(), ModelError> {
+        for interpolate in [false, true] {
+            let mut v = start();
+            v.real[R_MOMENT] = 0.08;
+            v.boolean[INTERPOLATE_INPUTS] = interpolate;
+            v.real[TAU] = 3.0;
+            v.real[F_FLEXOR] = 120.0;
+            v.real[F_EXTENSOR] = 80.0;
+            let context = format!("interpolate_inputs {interpolate}");
+            let r = crate::partials_check::check_initial::<Pendulum>(&v, 1e-6, 1e-6, &context)?;
+            eprintln!("pendulum, Initialization Mode ({context}): max relative deviation {r:e}");
+        }
         Ok(())
     }
 

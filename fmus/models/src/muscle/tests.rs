@@ -225,12 +225,9 @@ fn jacobian_at_the_kink_is_the_evaluated_branch() {
 /// the InitialUnknowns' derivatives by u, l_MTC, v_MTC and F_max, l_CE_opt, l_SEE0 against
 /// central differences between models initialized anew with the known moved (the equilibrium
 /// re-solved), 1e-6 relative, for every combination of init_equilibrium and gamma_start_is_u;
-/// no entry outside the declared pattern.
+/// no entry outside the declared pattern ([`crate::partials_check::check_initial`]).
 #[test]
 fn initial_jacobian_matches_resolved_initializations() {
-    let spec = Muscle::INITIAL_PARTIALS.unwrap();
-    let nk = spec.knowns.len();
-    let index = |n: &str| VARIABLES.iter().find(|d| d.name == n).unwrap().index as usize;
     let mut worst = 0.0_f64;
     for (equilibrium, is_u, u, l_mtc, v_mtc) in [
         (true, true, 0.3, 0.34, 0.05),
@@ -246,37 +243,9 @@ fn initial_jacobian_matches_resolved_initializations() {
         v.real[U] = u;
         v.real[L_MTC] = l_mtc;
         v.real[V_MTC] = v_mtc;
-        let initialized = |w: &mut Values| {
-            let mut m = Muscle::new();
-            m.initialize(w, 0.0, &mut fmi_export::NullLog).unwrap();
-            m.me_evaluate(w, 0.0, &mut fmi_export::NullLog).unwrap();
-            m
-        };
-        let m = initialized(&mut v.clone());
-        let mut jac = vec![0.0; spec.unknowns.len() * nk];
-        m.initial_partials(&v, 0.0, &mut jac).unwrap();
-        for (k, known) in spec.knowns.iter().enumerate() {
-            let base = v.real[index(known)];
-            let h = 1e-4 * base.abs().max(1e-3);
-            let at = |d: f64| {
-                let mut w = v.clone();
-                w.real[index(known)] = base + d;
-                initialized(&mut w);
-                spec.unknowns.iter().map(|(n, _)| w.real[index(n)]).collect::<Vec<_>>()
-            };
-            let (a, b, a2, b2) = (at(h), at(-h), at(h / 2.0), at(-h / 2.0));
-            for (r, (name, deps)) in spec.unknowns.iter().enumerate() {
-                let fd = (4.0 * (a2[r] - b2[r]) / h - (a[r] - b[r]) / (2.0 * h)) / 3.0;
-                let an = jac[r * nk + k];
-                let rel = (fd - an).abs() / fd.abs().max(an.abs()).max(1e-6);
-                assert!(
-                    rel <= 1e-6,
-                    "{equilibrium} {is_u}: d {name} / d {known}: analytic {an}, central difference {fd}"
-                );
-                assert!(an == 0.0 || deps.contains(known), "d {name} / d {known} = {an} undeclared");
-                worst = worst.max(rel);
-            }
-        }
+        let context = format!("init_equilibrium {equilibrium}, gamma_start_is_u {is_u}");
+        let r = crate::partials_check::check_initial::<Muscle>(&v, 1e-6, 1e-6, &context).unwrap();
+        worst = worst.max(r);
     }
     eprintln!("muscle, Initialization Mode: max relative deviation {worst:e}");
 }
