@@ -5,7 +5,7 @@
 //! sensitivity lengths refused. The finite-difference and pattern checks are
 //! tests/directional_derivatives.rs (the same binary answers both versions).
 
-use super::fmi2::{driven, me2};
+use super::fmi2::{driven, me2, me2_initializing};
 use super::*;
 
 /// The continuous states of each FMU (the knowns besides the inputs).
@@ -169,6 +169,20 @@ fn muscle_dependencies() -> std::collections::HashMap<u32, Vec<u32>> {
         .collect()
 }
 
+/// The Float64 outputs and derivatives of `fmu` as (name, value reference), and their value
+/// references.
+fn unknowns(fmu: &Fmu3) -> (Vec<(String, u32)>, Vec<u32>) {
+    let unknown = |v: &&(String, u32, String)| v.2 == "output" || v.0.starts_with("der(");
+    let z: Vec<(String, u32)> = fmu
+        .vars
+        .iter()
+        .filter(unknown)
+        .map(|v| (v.0.clone(), v.1))
+        .collect();
+    let zr = z.iter().map(|v| v.1).collect();
+    (z, zr)
+}
+
 /// The Richardson-extrapolated central difference of `f` at `x` (steps 1e-4 |x| and half of it):
 /// error O(h^4), per component.
 fn central(f: impl Fn(f64) -> Vec<f64>, x: f64) -> Vec<f64> {
@@ -203,14 +217,7 @@ fn muscle_derivatives_by_parameters_match_central_differences() {
     let fmu = load("muscle");
     let base = muscle_at(&fmu, &[], None);
     let (_, x0) = base.vec("fmi3GetContinuousStates", fmu.nx);
-    let unknown = |v: &&(String, u32, String)| v.2 == "output" || v.0.starts_with("der(");
-    let z: Vec<(String, u32)> = fmu
-        .vars
-        .iter()
-        .filter(unknown)
-        .map(|v| (v.0.clone(), v.1))
-        .collect();
-    let zr: Vec<u32> = z.iter().map(|v| v.1).collect();
+    let (z, zr) = unknowns(&fmu);
     let p: Vec<u32> = MUSCLE_PARAMETERS.iter().map(|n| fmu.vr(n)).collect();
     let p0: Vec<f64> = MUSCLE_PARAMETERS.iter().map(|n| base.get(n)).collect();
     let deps = muscle_dependencies();
@@ -294,19 +301,13 @@ fn initial_knowns(id: &str) -> Vec<(&'static str, f64)> {
 /// Initialization Mode, every Model Exchange FMU: the InitialUnknowns' derivatives by the
 /// inputs (and the muscle's parameters) are total through the initial state (the muscle's
 /// equilibrium, the CE's released spring), against instances initialized with the known moved,
-/// 1e-6 relative; a state is no known there (it is an initial unknown).
+/// 1e-6 relative, and FMI 2.0's bit for bit the same; a state is no known there (it is an
+/// initial unknown).
 #[test]
 fn initialization_mode_derivatives_match_reinitialized_instances() {
     for id in ME_FMUS {
         let fmu = load(id);
-        let unknown = |v: &&(String, u32, String)| v.2 == "output" || v.0.starts_with("der(");
-        let z: Vec<(String, u32)> = fmu
-            .vars
-            .iter()
-            .filter(unknown)
-            .map(|v| (v.0.clone(), v.1))
-            .collect();
-        let zr: Vec<u32> = z.iter().map(|v| v.1).collect();
+        let (z, zr) = unknowns(&fmu);
         let knowns = initial_knowns(id);
         let kr: Vec<u32> = knowns.iter().map(|(n, _)| fmu.vr(n)).collect();
         let initializing = |moved: Option<(&str, f64)>| {
@@ -318,12 +319,32 @@ fn initialization_mode_derivatives_match_reinitialized_instances() {
             i
         };
         let i = initializing(None);
+        // The FMI 2.0 interface of the same binary, in Initialization Mode with the same values.
+        let two = me2_initializing(id);
+        for (name, value) in &knowns {
+            assert_eq!(two.i.set(name, *value), fmi2OK, "{id}: {name}");
+        }
         let mut worst = 0.0_f64;
         for (k, (name, value)) in knowns.iter().enumerate() {
             let mut seed = vec![0.0; kr.len()];
             seed[k] = 1.0;
             let (s, col) = call(&i, "fmi3GetDirectionalDerivative", &zr, &kr, &seed, z.len());
             assert_eq!(s, OK, "{id} {name}: {:?}", i.sink.take());
+            let mut col2 = vec![f64::NAN; z.len()];
+            let s2 = unsafe {
+                (two.i.api().fmi2GetDirectionalDerivative)(
+                    two.i.c,
+                    zr.as_ptr(),
+                    zr.len(),
+                    kr.as_ptr(),
+                    kr.len(),
+                    seed.as_ptr(),
+                    col2.as_mut_ptr(),
+                )
+            };
+            assert_eq!(s2, fmi2OK, "{id} {name}");
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&col), bits(&col2), "{id}: FMI 2.0 and 3.0 by {name}");
             let at = |x: f64| -> Vec<f64> {
                 let m = initializing(Some((name, x)));
                 z.iter().map(|(n, _)| m.get(n)).collect()

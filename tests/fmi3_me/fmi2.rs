@@ -13,6 +13,25 @@ pub(super) struct Me2 {
 }
 
 pub(super) fn me2(id: &str) -> Me2 {
+    let m = me2_initializing(id);
+    macro_rules! sym {
+        ($n:literal) => {
+            unsafe { *m.i.fmu.lib.get(concat!($n, "\0").as_bytes()).unwrap() }
+        };
+    }
+    type E = unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status;
+    let nds: E = sym!("fmi2NewDiscreteStates");
+    type F = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
+    let ect: F = sym!("fmi2EnterContinuousTimeMode");
+    assert_eq!(m.i.exit_init(), fmi2OK);
+    let mut info = std::mem::MaybeUninit::<fmi2EventInfo>::uninit();
+    assert_eq!(unsafe { nds(m.i.c, info.as_mut_ptr()) }, fmi2OK);
+    assert_eq!(unsafe { ect(m.i.c) }, fmi2OK);
+    m
+}
+
+/// The FMI 2.0 Model Exchange instance of the same FMU in Initialization Mode.
+pub(super) fn me2_initializing(id: &str) -> Me2 {
     let fmu = capi::load(id);
     let sink = Box::new(Sink::default());
     let cb = capi::Callbacks {
@@ -51,16 +70,8 @@ pub(super) fn me2(id: &str) -> Me2 {
         set_x: sym!("fmi2SetContinuousStates"),
         set_t: sym!("fmi2SetTime"),
     };
-    type E = unsafe extern "C" fn(fmi2Component, *mut fmi2EventInfo) -> fmi2Status;
-    let nds: E = sym!("fmi2NewDiscreteStates");
-    type F = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-    let ect: F = sym!("fmi2EnterContinuousTimeMode");
     assert_eq!(m.i.setup(0.0), fmi2OK);
     assert_eq!(m.i.enter_init(), fmi2OK);
-    assert_eq!(m.i.exit_init(), fmi2OK);
-    let mut info = std::mem::MaybeUninit::<fmi2EventInfo>::uninit();
-    assert_eq!(unsafe { nds(m.i.c, info.as_mut_ptr()) }, fmi2OK);
-    assert_eq!(unsafe { ect(m.i.c) }, fmi2OK);
     m
 }
 

@@ -416,6 +416,18 @@ mod tests {
             .map_or(f64::NAN, |d| v.real[d.index as usize])
     }
 
+    /// The start values with SE mode `mode` (0 gearing, 1 spring), `clamped`, kappa_V 0.2,
+    /// activation 0.7 and F_ext 6 N: the points of the Jacobian tests.
+    fn values_for(mode: i32, clamped: bool) -> Values {
+        let mut v = Values::start(VARIABLES);
+        v.integer[SE_MODE] = mode;
+        v.real[KAPPA_V] = 0.2;
+        v.boolean[CLAMPED] = clamped;
+        v.real[ACTIVATION] = 0.7;
+        v.real[F_EXT] = 6.0;
+        v
+    }
+
     /// Initialization Mode: the InitialUnknowns by activation and F_ext, the initial l_CE moved
     /// with F_ext where the end is released ([`ContractileElement::initial_jacobian`]), against
     /// central differences between CEs initialized anew (both SE modes, clamped and released).
@@ -423,12 +435,7 @@ mod tests {
     fn initial_jacobian_matches_reinitializations() {
         let mut worst = 0.0_f64;
         for (mode, clamped) in [(1, true), (1, false), (0, true), (0, false)] {
-            let mut v = Values::start(VARIABLES);
-            v.integer[SE_MODE] = mode;
-            v.real[KAPPA_V] = 0.2;
-            v.boolean[CLAMPED] = clamped;
-            v.real[ACTIVATION] = 0.7;
-            v.real[F_EXT] = 6.0;
+            let v = values_for(mode, clamped);
             let context = format!("mode {mode} clamped {clamped}");
             let r = crate::partials_check::check_initial::<ContractileElement>(&v, 1e-6, 1e-6, &context)
                 .unwrap();
@@ -443,12 +450,7 @@ mod tests {
     fn jacobian_matches_central_differences() {
         let mut log = fmi_export::NullLog;
         for (mode, clamped) in [(1, true), (1, false), (0, true), (0, false)] {
-            let mut v = Values::start(VARIABLES);
-            v.integer[SE_MODE] = mode;
-            v.real[KAPPA_V] = 0.2;
-            v.boolean[CLAMPED] = clamped;
-            v.real[ACTIVATION] = 0.7;
-            v.real[F_EXT] = 6.0;
+            let mut v = values_for(mode, clamped);
             let mut m = ContractileElement::new();
             m.initialize(&mut v, 0.0, &mut log).unwrap();
             // A taut spring: the SE stretched by 3 mm.
@@ -494,12 +496,7 @@ mod tests {
         let mut measured = Vec::new();
         let mut worst = 0.0_f64;
         for (mode, clamped) in [(1, true), (1, false), (0, true), (0, false)] {
-            let mut v = Values::start(VARIABLES);
-            v.integer[SE_MODE] = mode;
-            v.real[KAPPA_V] = 0.2;
-            v.boolean[CLAMPED] = clamped;
-            v.real[ACTIVATION] = 0.7;
-            v.real[F_EXT] = 6.0;
+            let mut v = values_for(mode, clamped);
             let mut m = ContractileElement::new();
             m.initialize(&mut v, 0.0, &mut log).unwrap();
             let r = crate::partials_check::check_me(&m, &v, &[0.1, 0.203], 1e-6, 1e-6, "CE")
