@@ -519,8 +519,8 @@ impl FmuModel for Muscle {
 
     /// The analytic partials of [`Muscle::jacobian`]; the pattern is that of the laws (F_PEE's
     /// slope is 0 below its slack length, q's by gamma and l_CE where rho gamma <= 0). The
-    /// columns of F_max, l_CE_opt and l_SEE0 are FMI 3.0's (the layer refuses parameters as
-    /// knowns in FMI 2.0 and in Initialization Mode).
+    /// columns of F_max, l_CE_opt and l_SEE0 are FMI 3.0's (FMI 2.0 does not see parameters
+    /// here; in Initialization Mode [`FmuModel::INITIAL_PARTIALS`] applies instead).
     const PARTIALS: Option<fmi_export::Partials> = Some(fmi_export::Partials {
         unknowns: &[
             ("v_CE", LGLV_P),

@@ -21,6 +21,24 @@ fn real_index<M: FmuModel>(name: &str) -> usize {
         .unwrap_or_else(|| panic!("{name}"))
 }
 
+/// The derivative of `f` (a function of the known's offset from its base value) by central
+/// differences with steps `h` and `h`/2, Richardson-extrapolated (error O(h^4), roundoff about
+/// eps |y| / h), per component of its result.
+fn central(
+    f: impl Fn(f64) -> Result<Vec<f64>, ModelError>,
+    h: f64,
+) -> Result<Vec<f64>, ModelError> {
+    let (plus, minus) = (f(h)?, f(-h)?);
+    let (plus2, minus2) = (f(h / 2.0)?, f(-h / 2.0)?);
+    Ok((0..plus.len())
+        .map(|i| {
+            let d1 = (plus[i] - minus[i]) / (2.0 * h);
+            let d2 = (plus2[i] - minus2[i]) / h;
+            (4.0 * d2 - d1) / 3.0
+        })
+        .collect())
+}
+
 /// What one point's check measured: the largest relative deviation of the analytic partials
 /// from central differences, and the non-zero pattern (rows by columns).
 pub struct Measured {
@@ -84,14 +102,8 @@ pub fn check_me<M: FmuModel>(
             }
             eval(&xs, &ws, parameter)
         };
-        // Central differences with steps h and h/2, Richardson-extrapolated (error O(h^4),
-        // roundoff about eps |y| / h).
-        let (plus, minus) = (shifted(h)?, shifted(-h)?);
-        let (plus2, minus2) = (shifted(h / 2.0)?, shifted(-h / 2.0)?);
-        for (i, (name, _)) in spec.unknowns.iter().enumerate() {
-            let d1 = (plus[i] - minus[i]) / (2.0 * h);
-            let d2 = (plus2[i] - minus2[i]) / h;
-            let fd = (4.0 * d2 - d1) / 3.0;
+        let fds = central(shifted, h)?;
+        for (i, ((name, _), &fd)) in spec.unknowns.iter().zip(&fds).enumerate() {
             let an = jac[i * nk + k];
             let scale = fd.abs().max(an.abs()).max(abs_floor);
             let rel = (fd - an).abs() / scale;
@@ -178,9 +190,8 @@ pub fn check_initial<M: FmuModel>(
                 .map(|(n, _)| real_value::<M>(&w, n))
                 .collect())
         };
-        let (a, b, a2, b2) = (at(h)?, at(-h)?, at(h / 2.0)?, at(-h / 2.0)?);
-        for (r, (name, deps)) in spec.unknowns.iter().enumerate() {
-            let fd = (4.0 * (a2[r] - b2[r]) / h - (a[r] - b[r]) / (2.0 * h)) / 3.0;
+        let fds = central(at, h)?;
+        for (r, ((name, deps), &fd)) in spec.unknowns.iter().zip(&fds).enumerate() {
             let an = jac[r * nk + k];
             let rel = (fd - an).abs() / fd.abs().max(an.abs()).max(abs_floor);
             assert!(

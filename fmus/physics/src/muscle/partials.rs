@@ -249,13 +249,13 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
     let fce_z = [fce_q * q_l + fce_f * fi_l, fce_q * q_g, 0.0, 0.0];
     let fpee_z = [f_pee_slope(p, l_ce), 0.0, 0.0, 0.0];
     let s = if l_mtc >= l_ce { 1.0 } else { -1.0 }; // d l_SEE / d l_MTC, (M3) l_SEE = |l_MTC - l_CE|
-    let k_see = f_see_slope(p, l_see(l_mtc, l_ce));
+    let k_see = f_see_slope(p, lf.l_see);
     let fsee_z = [-s * k_see, 0.0, s * k_see, 0.0];
     let w_z = [0.0, 0.0, 0.0, 1.0]; // W = v_MTC - v_CE
 
     // (M7) F_SDE = d (S) W, S = (1 - R_SE)(F_CE + F_PEE)/F_max + R_SE.
     let d = p.d_se_max();
-    let ss = (1.0 - p.r_se) * (f_ce + f_pee(p, l_ce)) / p.f_max + p.r_se;
+    let ss = (1.0 - p.r_se) * (f_ce + lf.f_pee) / p.f_max + p.r_se;
     let w = v_mtc - v;
     let sde = |dfce: f64, dfpee: f64, dw: f64| {
         d * ((1.0 - p.r_se) / p.f_max * (dfce + dfpee) * w + ss * dw)
@@ -276,20 +276,18 @@ pub fn jacobian(p: &ValidParams, pt: &MusclePoint, branch: Branch) -> MuscleJaco
     }
     // By the parameters at fixed states, inputs and v (module doc), then along the balance.
     let lr = l_ce / p.l_ce_opt;
-    let f_pee_now = f_pee(p, l_ce);
-    let fpee_p = [f_pee_now / p.f_max, -lr * fpee_z[0], 0.0];
+    let fpee_p = [lf.f_pee / p.f_max, -lr * fpee_z[0], 0.0];
     let fce_p = [
         f_ce / p.f_max,
         -(l_ce * fce_z[0] + v * fce_v) / p.l_ce_opt,
         0.0,
     ];
     let fsee_p = [0.0, 0.0, -(lf.l_see / p.l_see0) * k_see];
-    // (M7) with d_SE,max = D_SE F_max A_rel,0 / (l_CE,opt B_rel,0): d_SE,max by F_max and
-    // l_CE,opt, S by (F_CE + F_PEE) / F_max.
-    let dss_dfmax = (1.0 - p.r_se)
-        * ((fce_p[0] + fpee_p[0]) / p.f_max - (f_ce + f_pee_now) / (p.f_max * p.f_max));
+    // (M7) with d_SE,max = D_SE F_max A_rel,0 / (l_CE,opt B_rel,0). S depends on F_CE / F_max
+    // and F_PEE / F_max, which do not move with F_max, so dF_SDE/dF_max = F_SDE / F_max; by
+    // l_CE,opt both d_SE,max and S move.
     let fsde_p = [
-        d / p.f_max * ss * w + d * dss_dfmax * w,
+        d * ss * w / p.f_max,
         -d / p.l_ce_opt * ss * w + sde(fce_p[1], fpee_p[1], 0.0),
         0.0,
     ];
